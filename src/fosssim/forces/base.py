@@ -1,0 +1,251 @@
+"""The interface every force implements, over all its instances at once.
+
+The course's interface, in Python names and conventions (spec, "Forces"):
+
+- ``energy(x, v) -> float``: the potential energy U of all instances.
+- ``add_gradient(x, v, grad)``: ``grad += dU/dx`` (the gradient of the energy,
+  so the force is ``-grad``); ``grad`` has shape (2N,).
+- ``add_hess_x(x, v, H)``: adds ``d2U/dx2 = -dF/dx`` as triplets to ``H``.
+- ``add_hess_v(x, v, H)``: adds ``-dF/dv`` as triplets to ``H``.
+
+``x`` and ``v`` are flat float64 arrays of length 2N (particle i at [2i, 2i+1]).
+A subclass declares its XML element name and parameters (:class:`Param`); the
+scene reader, validation, JSON form and the web app's forms are driven by
+that declaration, so a force registered at run time is a first-class citizen.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, ClassVar, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fosssim.scene import Problem, Scene
+from fosssim.sparse import Triplets
+
+if TYPE_CHECKING:
+    from fosssim.system import System
+
+__all__ = ["Param", "Force", "FloatArray", "IntArray", "pair_geometry", "pair_gradient",
+           "pair_blocks", "outer", "EYE2"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+ParamKind = Literal["float", "int", "particle", "edge", "bool"]
+Rule = Literal["any", "positive", "nonnegative", "below_one"]
+
+
+@dataclass(frozen=True)
+class Param:
+    """One attribute of a force element.
+
+    ``default`` is None for a required attribute, a number, or a function of
+    (the parameters read so far, the scene) for defaults that depend on the
+    scene (e.g. rest positions taken from particle positions).
+    """
+
+    name: str
+    kind: ParamKind = "float"
+    default: float | int | Callable[[Mapping[str, Any], Scene], float] | None = None
+    rule: Rule = "any"
+    doc: str = ""
+
+    @property
+    def required(self) -> bool:
+        return self.default is None
+
+    def describe(self) -> dict[str, Any]:
+        """A JSON-able description, for forms."""
+        d = self.default
+        return {
+            "name": self.name,
+            "kind": self.kind,
+            "required": self.required,
+            "default": d if isinstance(d, (int, float)) else None,
+            "rule": self.rule,
+            "doc": self.doc,
+        }
+
+
+_RULE_TEXT = {
+    "positive": "must be > 0",
+    "nonnegative": "must be >= 0",
+    "below_one": "must be < 1",
+}
+
+
+def _rule_ok(rule: Rule, value: float) -> bool:
+    if rule == "positive":
+        return value > 0
+    if rule == "nonnegative":
+        return value >= 0
+    if rule == "below_one":
+        return value < 1
+    return True
+
+
+class Force:
+    """Base class: all instances of one force type, as arrays.
+
+    Subclasses set ``xml_name``, ``params`` and ``order`` (the original applies
+    forces in a fixed order by type: springs 0, simple gravity 1, gravitational 2,
+    constant 3, drag 4, vortex 5, penalty 6) and implement the four methods.
+    ``has_energy``/``has_hess_x``/``has_hess_v`` say which are meaningful.
+    """
+
+    xml_name: ClassVar[str] = ""
+    params: ClassVar[tuple[Param, ...]] = ()
+    order: ClassVar[int] = 100
+    description: ClassVar[str] = ""
+    has_energy: ClassVar[bool] = True
+    has_hess_x: ClassVar[bool] = True
+    has_hess_v: ClassVar[bool] = False
+
+    def __init__(self, instances: Sequence[Mapping[str, Any]], system: System):
+        """``instances``: the validated parameter dicts of every instance, in file order."""
+        self.count = len(instances)
+
+    # --- the course's interface -------------------------------------------------
+    def energy(self, x: FloatArray, v: FloatArray) -> float:
+        return 0.0
+
+    def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
+        raise NotImplementedError
+
+    def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
+        return None
+
+    def add_hess_v(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
+        return None
+
+    # --- helpers for subclasses -------------------------------------------------
+    @staticmethod
+    def column(instances: Sequence[Mapping[str, Any]], name: str, dtype: Any = np.float64) -> NDArray[Any]:
+        """One parameter of every instance as an array of shape (K,)."""
+        return np.array([inst[name] for inst in instances], dtype=dtype)
+
+    # --- declaration-driven checks ----------------------------------------------
+    @classmethod
+    def fill_defaults(cls, params: Mapping[str, Any], scene: Scene) -> dict[str, Any]:
+        """``params`` with every missing optional attribute set to its default."""
+        out = dict(params)
+        for p in cls.params:
+            if p.name not in out and p.default is not None:
+                out[p.name] = p.default(out, scene) if callable(p.default) else p.default
+        return out
+
+    @classmethod
+    def check_params(cls, params: Mapping[str, Any], index: int,
+                     counts: Mapping[str, int], scene: Scene) -> list[Problem]:
+        """Problems with one instance's parameters (missing, non-numeric, out of range)."""
+        out: list[Problem] = []
+        kind = cls.xml_name
+        known = {p.name for p in cls.params}
+        for name in params:
+            if name not in known:
+                out.append(Problem(kind, index, name, "unknown attribute; expected "
+                                   + ", ".join(sorted(known))))
+        for p in cls.params:
+            if p.name not in params:
+                if p.required:
+                    out.append(Problem(kind, index, p.name, "required attribute is missing"))
+                continue
+            value = params[p.name]
+            if isinstance(value, bool) and p.kind != "bool":
+                value = int(value)
+            if not isinstance(value, (int, float)):
+                out.append(Problem(kind, index, p.name, f"expected a number, got {value!r}"))
+                continue
+            if p.kind in ("particle", "edge", "int"):
+                if float(value) != int(value):
+                    out.append(Problem(kind, index, p.name, f"expected a whole number, got {value!r}"))
+                    continue
+            if p.kind in ("particle", "edge"):
+                count = counts[p.kind]
+                if not 0 <= int(value) < count:
+                    rng = f" (0..{count - 1})" if count else ""
+                    out.append(Problem(kind, index, p.name,
+                                       f"names {p.kind} {int(value)}, but the scene has {count} "
+                                       f"{p.kind}s{rng}"))
+                continue
+            if not math.isfinite(float(value)):
+                out.append(Problem(kind, index, p.name, f"must be a finite number, got {value!r}"))
+            elif not _rule_ok(p.rule, float(value)):
+                out.append(Problem(kind, index, p.name, f"{_RULE_TEXT[p.rule]}, got {value!r}"))
+        if not out:
+            out.extend(cls.check_instance(params, index, scene))
+        return out
+
+    @classmethod
+    def check_instance(cls, params: Mapping[str, Any], index: int, scene: Scene) -> list[Problem]:
+        """Rules across parameters (e.g. distinct particles); override where needed."""
+        return []
+
+    @classmethod
+    def distinct_particles(cls, params: Mapping[str, Any], index: int,
+                           names: Sequence[str]) -> list[Problem]:
+        """A problem if two of the named particle parameters are the same particle."""
+        seen: dict[int, str] = {}
+        for name in names:
+            value = int(params[name])
+            if value in seen:
+                return [Problem(cls.xml_name, index, name,
+                                f"particle {value} is repeated ('{seen[value]}' names it too)")]
+            seen[value] = name
+        return []
+
+    @classmethod
+    def describe(cls) -> dict[str, Any]:
+        """A JSON-able description of the force type, for the scene builder's forms."""
+        return {
+            "type": cls.xml_name,
+            "description": cls.description or (cls.__doc__ or "").strip().split("\n")[0],
+            "params": [p.describe() for p in cls.params],
+            "has_energy": cls.has_energy,
+            "has_hess_x": cls.has_hess_x,
+            "has_hess_v": cls.has_hess_v,
+        }
+
+
+def pair_geometry(x: FloatArray, i: IntArray, j: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """For particle pairs (i, j): ``d = x_j - x_i`` (K, 2), ``l = |d|`` (K,), ``n = d / l`` (K, 2)."""
+    X = x.reshape(-1, 2)
+    d = X[j] - X[i]
+    l = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
+    return d, l, d / l[:, None]
+
+
+def pair_gradient(dofs_flat: IntArray, g: FloatArray, size: int) -> FloatArray:
+    """Scatter per-pair vectors ``g`` (K, 2) as ``-g`` on i and ``+g`` on j.
+
+    ``dofs_flat`` is ``pair_dofs(i, j).ravel()``. Returns a dense (size,) array.
+    np.bincount adds in input order, so each particle sums its pairs in file order.
+    """
+    w = np.empty((g.shape[0], 4))
+    w[:, 0:2] = -g
+    w[:, 2:4] = g
+    return np.bincount(dofs_flat, weights=w.ravel(), minlength=size)
+
+
+def pair_blocks(B: FloatArray) -> FloatArray:
+    """Local 4x4 Hessians [[B, -B], [-B, B]] from 2x2 blocks B of shape (K, 2, 2)."""
+    K = B.shape[0]
+    out = np.empty((K, 4, 4))
+    out[:, 0:2, 0:2] = B
+    out[:, 2:4, 2:4] = B
+    out[:, 0:2, 2:4] = -B
+    out[:, 2:4, 0:2] = -B
+    return out
+
+
+def outer(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Row-wise outer products: (K, 2) x (K, 2) -> (K, 2, 2)."""
+    return a[:, :, None] * b[:, None, :]
+
+
+EYE2 = np.eye(2)

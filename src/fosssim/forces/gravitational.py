@@ -1,0 +1,58 @@
+"""Newtonian attraction between particle pairs (spec: "gravitational")."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from fosssim.forces.base import (EYE2, FloatArray, Force, Param, outer, pair_blocks,
+                                 pair_geometry, pair_gradient)
+from fosssim.registry import register_force
+from fosssim.sparse import Triplets, local_pattern, pair_dofs
+
+if TYPE_CHECKING:
+    from fosssim.system import System
+
+
+@register_force
+class GravitationalForce(Force):
+    """U = -G m_i m_j / l between particles i and j (no softening)."""
+
+    xml_name = "gravitationalforce"
+    order = 2
+    params = (
+        Param("i", "particle", doc="first particle"),
+        Param("j", "particle", doc="second particle"),
+        Param("G", doc="gravitational constant"),
+    )
+
+    def __init__(self, instances: Sequence[Mapping[str, Any]], system: System):
+        super().__init__(instances, system)
+        self.i = self.column(instances, "i", np.int64)
+        self.j = self.column(instances, "j", np.int64)
+        m = system.m[0::2]
+        self.Gmm = self.column(instances, "G") * m[self.i] * m[self.j]
+        self.size = 2 * system.n
+        dofs = pair_dofs(self.i, self.j)
+        self.dofs_flat = dofs.ravel()
+        self.rows, self.cols = local_pattern(dofs)
+
+    @classmethod
+    def check_instance(cls, params, index, scene):  # type: ignore[no-untyped-def]
+        return cls.distinct_particles(params, index, ("i", "j"))
+
+    def energy(self, x: FloatArray, v: FloatArray) -> float:
+        _, l, _ = pair_geometry(x, self.i, self.j)
+        return float(np.sum(-self.Gmm / l))
+
+    def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
+        _, l, n = pair_geometry(x, self.i, self.j)
+        # +grad U on j is (G m_i m_j / l^2) n (pulls j back toward i).
+        grad += pair_gradient(self.dofs_flat, (self.Gmm / (l * l))[:, None] * n, self.size)
+
+    def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
+        _, l, n = pair_geometry(x, self.i, self.j)
+        B = (self.Gmm / l**3)[:, None, None] * (EYE2 - 3.0 * outer(n, n))
+        H.add(self.rows, self.cols, pair_blocks(B))

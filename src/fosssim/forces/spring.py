@@ -1,0 +1,77 @@
+"""Hookean springs along edges, with optional damping b (spec: "spring")."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from fosssim.forces.base import (EYE2, FloatArray, Force, Param, outer, pair_blocks,
+                                 pair_geometry, pair_gradient)
+from fosssim.registry import register_force
+from fosssim.sparse import Triplets, local_pattern, pair_dofs
+
+if TYPE_CHECKING:
+    from fosssim.system import System
+
+
+@register_force
+class SpringForce(Force):
+    """Spring along an edge: U = k/2 (l - l0)^2, damping force b n (n . dv)."""
+
+    xml_name = "springforce"
+    order = 0
+    has_hess_v = True
+    params = (
+        Param("edge", "edge", doc="index of the <edge> the spring acts along"),
+        Param("k", rule="nonnegative", doc="stiffness (force per length)"),
+        Param("l0", rule="nonnegative", doc="rest length"),
+        Param("b", default=0.0, rule="nonnegative", doc="damping coefficient"),
+    )
+
+    def __init__(self, instances: Sequence[Mapping[str, Any]], system: System):
+        super().__init__(instances, system)
+        edge = self.column(instances, "edge", np.int64)
+        self.i = system.edges[edge, 0].copy()
+        self.j = system.edges[edge, 1].copy()
+        self.k = self.column(instances, "k")
+        self.l0 = self.column(instances, "l0")
+        self.b = self.column(instances, "b")
+        self.damped = bool(np.any(self.b != 0))
+        self.size = 2 * system.n
+        dofs = pair_dofs(self.i, self.j)
+        self.dofs_flat = dofs.ravel()
+        self.rows, self.cols = local_pattern(dofs)
+
+    def energy(self, x: FloatArray, v: FloatArray) -> float:
+        _, l, _ = pair_geometry(x, self.i, self.j)
+        return float(np.sum(0.5 * self.k * (l - self.l0) ** 2))
+
+    def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
+        _, l, n = pair_geometry(x, self.i, self.j)
+        # +grad U on j is k (l - l0) n; on i the opposite.
+        g = (self.k * (l - self.l0))[:, None] * n
+        if self.damped:
+            V = v.reshape(-1, 2)
+            dv = V[self.j] - V[self.i]
+            g += (self.b * np.einsum("ki,ki->k", n, dv))[:, None] * n
+        grad += pair_gradient(self.dofs_flat, g, self.size)
+
+    def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
+        _, l, n = pair_geometry(x, self.i, self.j)
+        nn = outer(n, n)
+        P = EYE2 - nn  # projection orthogonal to the spring
+        B = self.k[:, None, None] * (nn + ((l - self.l0) / l)[:, None, None] * P)
+        if self.damped:
+            V = v.reshape(-1, 2)
+            dv = V[self.j] - V[self.i]
+            ndv = np.einsum("ki,ki->k", n, dv)
+            h = -(self.b / l)[:, None, None] * np.einsum(
+                "kab,kbc->kac", outer(n, dv) + ndv[:, None, None] * EYE2, P)
+            B = B - h
+        H.add(self.rows, self.cols, pair_blocks(B))
+
+    def add_hess_v(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
+        _, _, n = pair_geometry(x, self.i, self.j)
+        H.add(self.rows, self.cols, pair_blocks(self.b[:, None, None] * outer(n, n)))

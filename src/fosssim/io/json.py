@@ -1,0 +1,86 @@
+"""The JSON form of a scene (what the web app edits): the Scene model, field for field.
+
+``scene_to_json`` and ``parse_scene_json`` are exact inverses, and an XML scene
+converted to JSON and back reads as an equal Scene.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from fosssim.scene import Problem, Scene, SceneError, check
+
+__all__ = ["scene_to_json", "scene_to_dict", "parse_scene_json", "scene_from_dict",
+           "read_scene_json", "write_scene_json"]
+
+
+def scene_to_dict(scene: Scene) -> dict[str, Any]:
+    return scene.model_dump(mode="json")
+
+
+def scene_to_json(scene: Scene, indent: int | None = 1) -> str:
+    return json.dumps(scene_to_dict(scene), indent=indent)
+
+
+def _problem_from_pydantic(err: dict[str, Any], file: str | None) -> Problem:
+    loc = [str(p) for p in err.get("loc", ())]
+    kind, index, attr = "scene", None, None
+    if loc:
+        kind = loc[0]
+        rest = loc[1:]
+        if rest and rest[0].isdigit():
+            index = int(rest[0])
+            rest = rest[1:]
+        if rest:
+            attr = ".".join(rest)
+        if kind.endswith("s") and index is not None:
+            kind = kind[:-1]  # particles -> particle
+    msg = err.get("msg", "invalid value")
+    if "input" in err and err.get("type") != "missing":
+        msg += f", got {err['input']!r}"
+    return Problem(kind, index, attr, msg, file=file)
+
+
+def scene_from_dict(data: Any, file: str | None = None) -> Scene:
+    """Validate a JSON-decoded scene; raise :class:`SceneError` with every problem."""
+    if not isinstance(data, dict):
+        raise SceneError(Problem("scene", None, None,
+                                 f"a scene must be a JSON object, got {type(data).__name__}",
+                                 file=file))
+    try:
+        scene = Scene.model_validate(data)
+    except ValidationError as exc:
+        raise SceneError([_problem_from_pydantic(e, file) for e in exc.errors()]) from None
+    problems = check(scene)
+    if problems:
+        raise SceneError([Problem(p.kind, p.index, p.attribute, p.message, file=file)
+                          for p in problems])
+    return scene
+
+
+def parse_scene_json(text: str, file: str | None = None) -> Scene:
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise SceneError(Problem("scene", None, None, f"malformed JSON: {exc.msg}",
+                                 line=exc.lineno, file=file)) from None
+    return scene_from_dict(data, file)
+
+
+def read_scene_json(path: str | Path) -> Scene:
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise SceneError(Problem("scene", None, None, f"cannot read {path}: {exc.strerror}",
+                                 file=str(path))) from None
+    return parse_scene_json(text, str(path))
+
+
+def write_scene_json(scene: Scene, path: str | Path) -> None:
+    from fosssim.io.files import write_atomic
+    write_atomic(Path(path), (scene_to_json(scene) + "\n").encode("utf-8"))

@@ -1,0 +1,436 @@
+"""FOSSSim scene XML: a lenient reader (as the original's) and a writer.
+
+The course's files contain things a strict XML parser rejects: attributes with
+no space between them (``vx="0"vy="0"``), spaces around ``=`` and inside
+values (``py = " 0.6"``). This reader tokenizes tags itself so that it accepts
+them, and it keeps line numbers so that every error names the file, line,
+element and attribute and says what was expected.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from fosssim import registry
+from fosssim.scene import (Collision, Color, Edge, ForceSpec, Halfplane,
+                           IndexedColor, Integrator, Particle, ParticlePath, Problem, Scene,
+                           SceneError, Viewport, check)
+
+__all__ = ["read_scene", "parse_scene", "write_scene", "scene_to_xml"]
+
+Warn = Callable[[str], None]
+
+# --------------------------------------------------------------------------------------
+# tokenizer
+
+
+@dataclass
+class Element:
+    name: str
+    line: int
+    attrs: dict[str, str] = field(default_factory=dict)
+    attr_lines: dict[str, int] = field(default_factory=dict)
+
+
+_NAME = re.compile(r"[A-Za-z_][\w.\-:]*")
+_ATTR = re.compile(r"([A-Za-z_][\w.\-:]*)\s*=\s*(?:\"([^\"]*)\"|'([^']*)')", re.S)
+_SPACE = re.compile(r"\s*")
+
+
+class _Tokens:
+    """Splits a document into the direct children of its root element."""
+
+    def __init__(self, text: str, file: str):
+        self.text = text
+        self.file = file
+        self._line_starts = [0] + [m.end() for m in re.finditer("\n", text)]
+
+    def line(self, pos: int) -> int:
+        import bisect
+        return bisect.bisect_right(self._line_starts, pos)
+
+    def fail(self, pos: int, msg: str) -> SceneError:
+        return SceneError(Problem("scene", None, None, f"malformed XML: {msg}",
+                                  line=self.line(pos), file=self.file))
+
+    def elements(self) -> tuple[Element, list[Element]]:
+        """(root, its children); nested grandchildren are flattened into children."""
+        text, pos, n = self.text, 0, len(self.text)
+        stack: list[Element] = []
+        root: Element | None = None
+        children: list[Element] = []
+        while True:
+            lt = text.find("<", pos)
+            if lt < 0:
+                break
+            if text.startswith("<!--", lt):
+                end = text.find("-->", lt + 4)
+                if end < 0:
+                    raise self.fail(lt, "comment '<!--' is never closed with '-->'")
+                pos = end + 3
+                continue
+            if text.startswith("<?", lt):
+                end = text.find("?>", lt + 2)
+                if end < 0:
+                    raise self.fail(lt, "'<?' is never closed with '?>'")
+                pos = end + 2
+                continue
+            if text.startswith("<!", lt):
+                end = text.find(">", lt)
+                if end < 0:
+                    raise self.fail(lt, "'<!' is never closed with '>'")
+                pos = end + 1
+                continue
+            if text.startswith("</", lt):
+                m = _NAME.match(text, lt + 2)
+                end = text.find(">", lt)
+                if m is None or end < 0 or text[m.end():end].strip():
+                    raise self.fail(lt, "bad closing tag")
+                name = m.group(0)
+                if not stack or stack[-1].name != name:
+                    expected = f"</{stack[-1].name}>" if stack else "nothing"
+                    raise self.fail(lt, f"closing tag </{name}> does not match; expected {expected}")
+                stack.pop()
+                pos = end + 1
+                continue
+            elem, pos, self_closing = self._start_tag(lt)
+            if root is None:
+                root = elem
+            elif not stack:
+                raise self.fail(lt, f"<{elem.name}> after the root element <{root.name}> was closed")
+            else:
+                children.append(elem)
+            if not self_closing:
+                stack.append(elem)
+        if root is None:
+            raise SceneError(Problem("scene", None, None, "no <scene> element found (empty file?)",
+                                     line=1, file=self.file))
+        if stack:
+            raise self.fail(n, f"<{stack[-1].name}> (line {stack[-1].line}) is never closed")
+        return root, children
+
+    def _start_tag(self, lt: int) -> tuple[Element, int, bool]:
+        text = self.text
+        m = _NAME.match(text, lt + 1)
+        if m is None:
+            raise self.fail(lt, "'<' is not followed by an element name")
+        elem = Element(m.group(0), self.line(lt))
+        pos = m.end()
+        while True:
+            pos = _SPACE.match(text, pos).end()  # type: ignore[union-attr]
+            if text.startswith("/>", pos):
+                return elem, pos + 2, True
+            if text.startswith(">", pos):
+                return elem, pos + 1, False
+            if pos >= len(text):
+                raise self.fail(lt, f"<{elem.name}> is never closed with '>' or '/>'")
+            a = _ATTR.match(text, pos)
+            if a is None:
+                bad = re.match(r"[^\s>]*", text[pos:]).group(0)  # type: ignore[union-attr]
+                raise self.fail(pos, f"in <{elem.name}>: expected name=\"value\", got '{bad[:30]}'")
+            name = a.group(1)
+            value = a.group(2) if a.group(2) is not None else a.group(3)
+            if name in elem.attrs:
+                raise self.fail(pos, f"in <{elem.name}>: attribute '{name}' given twice")
+            elem.attrs[name] = value
+            elem.attr_lines[name] = self.line(pos)
+            pos = a.end()
+
+
+# --------------------------------------------------------------------------------------
+# reading attributes
+
+
+class _Reader:
+    def __init__(self, file: str, warn: Warn | None):
+        self.file = file
+        self.problems: list[Problem] = []
+        self.warn = warn or (lambda msg: None)
+        self.counters: dict[str, int] = {}
+        # (kind, index) -> element, to put line numbers on problems found later
+        self.where: dict[tuple[str, int | None], Element] = {}
+
+    def index(self, e: Element, singleton: bool = False) -> int | None:
+        if singleton:
+            self.where[(e.name, None)] = e
+            return None
+        k = self.counters.get(e.name, 0)
+        self.counters[e.name] = k + 1
+        self.where[(e.name, k)] = e
+        return k
+
+    def problem(self, e: Element, k: int | None, attr: str | None, msg: str) -> None:
+        line = e.attr_lines.get(attr, e.line) if attr else e.line
+        self.problems.append(Problem(e.name, k, attr, msg, line=line, file=self.file))
+
+    def number(self, e: Element, k: int | None, name: str,
+               default: float | None = None) -> float:
+        raw = e.attrs.get(name)
+        if raw is None:
+            if default is None:
+                self.problem(e, k, name, "required attribute is missing")
+                return math.nan
+            return default
+        try:
+            value = float(raw.strip())
+        except ValueError:
+            self.problem(e, k, name, f"expected a number, got '{raw}'")
+            return math.nan
+        if not math.isfinite(value):
+            self.problem(e, k, name, f"expected a finite number, got '{raw}'")
+        return value
+
+    def integer(self, e: Element, k: int | None, name: str, default: int | None = None) -> int:
+        raw = e.attrs.get(name)
+        if raw is None and default is not None:
+            return default
+        value = self.number(e, k, name)
+        if math.isnan(value):
+            return -1
+        if value != int(value):
+            self.problem(e, k, name, f"expected a whole number, got '{raw}'")
+            return -1
+        return int(value)
+
+    def flag(self, e: Element, k: int | None, name: str) -> bool:
+        raw = e.attrs.get(name)
+        if raw is None:
+            self.problem(e, k, name, "required attribute is missing (0 or 1)")
+            return False
+        s = raw.strip().lower()
+        if s in ("1", "true"):
+            return True
+        if s in ("0", "false"):
+            return False
+        self.problem(e, k, name, f"expected 0 or 1, got '{raw}'")
+        return False
+
+    def text(self, e: Element, k: int | None, name: str, default: str | None = None) -> str:
+        raw = e.attrs.get(name)
+        if raw is None:
+            if default is None:
+                self.problem(e, k, name, "required attribute is missing")
+                return ""
+            return default
+        return raw.strip()
+
+
+def _rgb(r: _Reader, e: Element, k: int | None) -> dict[str, float]:
+    return {c: r.number(e, k, c) for c in ("r", "g", "b")}
+
+
+_OTHER_THEME_PREFIXES = {"rigidbody": "rigid-body", "fluid": "fluid", "stablefluid": "fluid"}
+_SINGLETONS = ("duration", "integrator", "maxsimfreq", "description", "viewport",
+               "backgroundcolor", "collision", "collisiondetection", "simtype")
+
+
+def parse_scene(text: str, file: str = "<string>", warn: Warn | None = None) -> Scene:
+    """Parse scene XML text; raise :class:`SceneError` naming every problem found."""
+    root, children = _Tokens(text, file).elements()
+    if root.name != "scene":
+        raise SceneError(Problem(root.name, None, None,
+                                 f"the root element must be <scene>, got <{root.name}>",
+                                 line=root.line, file=file))
+    r = _Reader(file, warn)
+    data: dict[str, Any] = {"particles": [], "edges": [], "halfplanes": [], "forces": [],
+                            "particlecolors": [], "edgecolors": [], "halfplanecolors": [],
+                            "particlepaths": [], "tags": []}
+    forces: list[tuple[Element, int]] = []
+    seen: set[str] = set()
+    for e in children:
+        name = e.name
+        if name in _SINGLETONS:
+            if name in seen:
+                r.warn(f"{file}:{e.line}: a second <{name}> is ignored; the first one counts")
+                continue
+            seen.add(name)
+            _read_singleton(r, e, data)
+        elif name == "particle":
+            k = r.index(e)
+            data["particles"].append(Particle(
+                m=r.number(e, k, "m"), px=r.number(e, k, "px"), py=r.number(e, k, "py"),
+                vx=r.number(e, k, "vx"), vy=r.number(e, k, "vy"), fixed=r.flag(e, k, "fixed"),
+                radius=r.number(e, k, "radius", 0.1)))
+        elif name == "edge":
+            k = r.index(e)
+            data["edges"].append(Edge(i=r.integer(e, k, "i"), j=r.integer(e, k, "j"),
+                                      radius=r.number(e, k, "radius", 0.015)))
+        elif name == "halfplane":
+            k = r.index(e)
+            data["halfplanes"].append(Halfplane(**{a: r.number(e, k, a)
+                                                   for a in ("px", "py", "nx", "ny")}))
+        elif name in ("particlecolor", "edgecolor", "halfplanecolor"):
+            k = r.index(e)
+            data[name + "s"].append(IndexedColor(i=r.integer(e, k, "i"), **_rgb(r, e, k)))
+        elif name == "particlepath":
+            k = r.index(e)
+            data["particlepaths"].append(ParticlePath(
+                i=r.integer(e, k, "i"), duration=r.number(e, k, "duration"), **_rgb(r, e, k)))
+        elif name == "scenetag":
+            r.index(e)
+            data["tags"].append(r.text(e, None, "tag", ""))
+        elif registry.force_class(name) is not None:
+            forces.append((e, r.index(e)))  # type: ignore[arg-type]
+        else:
+            theme = next((t for p, t in _OTHER_THEME_PREFIXES.items() if name.startswith(p)), None)
+            if theme is not None:
+                r.index(e)
+                r.problem(e, None, None, f"<{name}> belongs to {theme} scenes, "
+                          "which are not supported yet")
+            else:
+                r.warn(f"{file}:{e.line}: unknown element <{name}> is ignored")
+    for what in ("integrator", "duration"):
+        if what not in seen:
+            r.problems.append(Problem(what, None, None, f"the scene has no <{what}> element",
+                                      line=root.line, file=file))
+    if r.problems:
+        raise SceneError(r.problems)
+    scene = Scene(**data)
+    scene.forces = [_read_force(r, e, k, scene) for e, k in forces]
+    if r.problems:
+        raise SceneError(r.problems)
+    problems = check(scene)
+    if problems:
+        raise SceneError([_locate(r, p) for p in problems])
+    return scene
+
+
+def _read_singleton(r: _Reader, e: Element, data: dict[str, Any]) -> None:
+    name = e.name
+    r.index(e, singleton=True)
+    if name == "duration":
+        data["duration"] = r.number(e, None, "time")
+    elif name == "integrator":
+        data["integrator"] = Integrator(type=r.text(e, None, "type"), dt=r.number(e, None, "dt"))
+    elif name == "maxsimfreq":
+        data["maxsimfreq"] = r.number(e, None, "max", 100.0)
+    elif name == "description":
+        data["description"] = e.attrs.get("text", "")
+    elif name == "viewport":
+        data["viewport"] = Viewport(**{a: r.number(e, None, a) for a in ("cx", "cy", "size")})
+    elif name == "backgroundcolor":
+        data["backgroundcolor"] = Color(**_rgb(r, e, None))
+    elif name == "collision":
+        t = r.text(e, None, "type")  # an unknown type is reported by check()
+        d = Collision.defaults(t)
+        data["collision"] = Collision(
+            type=t, COR=r.number(e, None, "COR", float(d["COR"])),
+            k=r.number(e, None, "k", float(d["k"])),
+            thickness=r.number(e, None, "thickness", float(d["thickness"])),
+            maxiters=r.integer(e, None, "maxiters", int(d["maxiters"])))
+    elif name == "collisiondetection":
+        data["collisiondetection"] = r.text(e, None, "type", "allpairs")
+    elif name == "simtype":
+        data["simtype"] = r.text(e, None, "type", "particle-system")
+
+
+def _read_force(r: _Reader, e: Element, k: int, scene: Scene) -> ForceSpec:
+    cls = registry.force_class(e.name)
+    assert cls is not None
+    params: dict[str, Any] = {}
+    known = {p.name for p in cls.params}
+    for attr in e.attrs:
+        if attr not in known:
+            r.warn(f"{r.file}:{e.attr_lines[attr]}: <{e.name}> attribute '{attr}' is not used "
+                   f"(expected {', '.join(p.name for p in cls.params)})")
+    for p in cls.params:
+        if p.name not in e.attrs:
+            if p.required:
+                r.problem(e, k, p.name, "required attribute is missing")
+            continue
+        if p.kind in ("particle", "edge", "int"):
+            params[p.name] = r.integer(e, k, p.name)
+        else:
+            params[p.name] = r.number(e, k, p.name)
+    return ForceSpec(type=e.name, **cls.fill_defaults(params, scene))
+
+
+def _locate(r: _Reader, p: Problem) -> Problem:
+    e = r.where.get((p.kind, p.index)) or r.where.get((p.kind, None))
+    if e is None:
+        return Problem(p.kind, p.index, p.attribute, p.message, line=None, file=r.file)
+    line = e.attr_lines.get(p.attribute, e.line) if p.attribute else e.line
+    return Problem(p.kind, p.index, p.attribute, p.message, line=line, file=r.file)
+
+
+def read_scene(path: str | Path, warn: Warn | None = None) -> Scene:
+    """Read a scene file; raise :class:`SceneError` (naming the file) on any problem."""
+    path = Path(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise SceneError(Problem("scene", None, None, f"cannot read {path}: {exc.strerror}",
+                                 file=str(path))) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        text = raw.decode("latin-1")
+    return parse_scene(text, str(path), warn)
+
+
+# --------------------------------------------------------------------------------------
+# writing
+
+
+def _num(x: float | int | bool) -> str:
+    if isinstance(x, bool):
+        return "1" if x else "0"
+    if isinstance(x, int):
+        return str(x)
+    return repr(float(x))  # shortest text that reads back to the same float
+
+
+def _tag(name: str, attrs: dict[str, Any]) -> str:
+    parts = []
+    for k, v in attrs.items():
+        s = v if isinstance(v, str) else _num(v)
+        s = s.replace("&", "&amp;").replace('"', "&quot;").replace("<", "&lt;")
+        parts.append(f'{k}="{s}"')
+    return f"  <{name} {' '.join(parts)}/>"
+
+
+def scene_to_xml(scene: Scene) -> str:
+    """The scene as FOSSSim XML; reading it back gives an equal Scene."""
+    out = ["<scene>"]
+    if scene.description:
+        out.append(_tag("description", {"text": scene.description}))
+    if scene.simtype != "particle-system":
+        out.append(_tag("simtype", {"type": scene.simtype}))
+    out.extend(_tag("scenetag", {"tag": t}) for t in scene.tags)
+    out.append(_tag("duration", {"time": scene.duration}))
+    out.append(_tag("integrator", {"type": scene.integrator.type, "dt": scene.integrator.dt}))
+    out.append(_tag("maxsimfreq", {"max": scene.maxsimfreq}))
+    if scene.viewport is not None:
+        out.append(_tag("viewport", scene.viewport.model_dump()))
+    if scene.backgroundcolor is not None:
+        out.append(_tag("backgroundcolor", scene.backgroundcolor.model_dump()))
+    if scene.collision is not None:
+        out.append(_tag("collision", scene.collision.model_dump()))
+    if scene.collisiondetection != "allpairs":
+        out.append(_tag("collisiondetection", {"type": scene.collisiondetection}))
+    out.append("")
+    for p in scene.particles:
+        out.append(_tag("particle", {"m": p.m, "px": p.px, "py": p.py, "vx": p.vx, "vy": p.vy,
+                                     "fixed": p.fixed, "radius": p.radius}))
+    for e in scene.edges:
+        out.append(_tag("edge", e.model_dump()))
+    for h in scene.halfplanes:
+        out.append(_tag("halfplane", h.model_dump()))
+    for f in scene.forces:
+        out.append(_tag(f.type, f.params))
+    for name in ("particlecolor", "edgecolor", "halfplanecolor", "particlepath"):
+        for item in getattr(scene, name + "s"):
+            out.append(_tag(name, item.model_dump()))
+    out.append("</scene>")
+    return "\n".join(out) + "\n"
+
+
+def write_scene(scene: Scene, path: str | Path) -> None:
+    """Write atomically: a failure leaves any existing file as it was."""
+    from fosssim.io.files import write_atomic
+    write_atomic(Path(path), scene_to_xml(scene).encode("utf-8"))

@@ -1,0 +1,350 @@
+"""The scene: what a FOSSSim scene file describes, as plain validated data.
+
+A :class:`Scene` is the same whether it came from the course's XML or from the
+JSON form the web app edits (``fosssim.io.xml`` and ``fosssim.io.json`` read and
+write both, losslessly). It knows nothing of arrays or stepping: ``System``
+compiles it for the integrators, ``Simulation`` steps it.
+
+Every default of the original program is filled in when a scene is read, so a
+Scene is always complete. :func:`check` states every rule a scene must meet and
+returns the problems with their location (element kind, index, attribute);
+readers translate locations into file lines.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+__all__ = [
+    "Particle",
+    "Edge",
+    "Halfplane",
+    "ForceSpec",
+    "Integrator",
+    "Collision",
+    "Viewport",
+    "Color",
+    "IndexedColor",
+    "ParticlePath",
+    "Scene",
+    "Problem",
+    "SceneError",
+    "check",
+    "COLLISION_TYPES",
+    "DETECTION_TYPES",
+    "DEFAULT_PARTICLE_COLOR",
+    "DEFAULT_EDGE_COLOR",
+    "DEFAULT_HALFPLANE_COLOR",
+    "DEFAULT_BACKGROUND_COLOR",
+]
+
+DEFAULT_PARTICLE_COLOR = (0.651, 0.294, 0.0)
+DEFAULT_EDGE_COLOR = (0.0, 0.388, 0.388)
+DEFAULT_HALFPLANE_COLOR = (0.0, 0.0, 0.0)
+DEFAULT_BACKGROUND_COLOR = (1.0, 1.0, 1.0)
+
+COLLISION_TYPES = ("none", "simple", "continuous-time", "hybrid", "penalty")
+DETECTION_TYPES = ("allpairs", "contest")
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", validate_assignment=False)
+
+
+class Particle(_Model):
+    """One point mass. Position/velocity in scene units, mass > 0."""
+
+    m: float = 1.0
+    px: float = 0.0
+    py: float = 0.0
+    vx: float = 0.0
+    vy: float = 0.0
+    fixed: bool = False
+    radius: float = 0.1
+
+
+class Edge(_Model):
+    """A segment between particles ``i`` and ``j``, drawn (and collided) as a capsule."""
+
+    i: int
+    j: int
+    radius: float = 0.015
+
+
+class Halfplane(_Model):
+    """The solid side of the line through (px, py) opposite to the normal (nx, ny)."""
+
+    px: float
+    py: float
+    nx: float
+    ny: float
+
+
+class ForceSpec(BaseModel):
+    """One force instance: ``type`` is its XML element name; its parameters follow.
+
+    The parameters (``edge``, ``k``, ``l0``...) are those the force registry
+    declares for the type; they are validated by :func:`check`, not here, so
+    that forces registered at run time need no schema change.
+    """
+
+    model_config = ConfigDict(extra="allow")
+    type: str
+
+    @property
+    def params(self) -> dict[str, Any]:
+        return dict(self.model_extra or {})
+
+
+class Integrator(_Model):
+    type: str = "explicit-euler"
+    dt: float = 0.01
+
+
+class Collision(_Model):
+    """Collision handling. Defaults depend on the type (see ``Collision.defaults``)."""
+
+    type: str = "none"
+    COR: float = 1.0
+    k: float = 100.0
+    thickness: float = 0.01
+    maxiters: int = 10
+
+    @staticmethod
+    def defaults(type_: str) -> dict[str, float | int]:
+        """The original's defaults for the attributes a collision type reads."""
+        if type_ == "hybrid":
+            return {"COR": 1.0, "k": 10.0, "thickness": 0.1, "maxiters": 10}
+        return {"COR": 1.0, "k": 100.0, "thickness": 0.01, "maxiters": 10}
+
+
+class Viewport(_Model):
+    cx: float
+    cy: float
+    size: float
+
+
+class Color(_Model):
+    r: float
+    g: float
+    b: float
+
+
+class IndexedColor(_Model):
+    i: int
+    r: float
+    g: float
+    b: float
+
+
+class ParticlePath(_Model):
+    i: int
+    duration: float
+    r: float
+    g: float
+    b: float
+
+
+class Scene(_Model):
+    """A whole scene, with every default filled in."""
+
+    description: str = ""
+    simtype: str = "particle-system"
+    duration: float = 1.0
+    integrator: Integrator = Field(default_factory=Integrator)
+    maxsimfreq: float = 100.0
+    viewport: Viewport | None = None
+    backgroundcolor: Color | None = None
+    particles: list[Particle] = Field(default_factory=list)
+    edges: list[Edge] = Field(default_factory=list)
+    halfplanes: list[Halfplane] = Field(default_factory=list)
+    forces: list[ForceSpec] = Field(default_factory=list)
+    collision: Collision | None = None
+    collisiondetection: str = "allpairs"
+    particlecolors: list[IndexedColor] = Field(default_factory=list)
+    edgecolors: list[IndexedColor] = Field(default_factory=list)
+    halfplanecolors: list[IndexedColor] = Field(default_factory=list)
+    particlepaths: list[ParticlePath] = Field(default_factory=list)
+    tags: list[str] = Field(default_factory=list, description="<scenetag tag=...> values")
+
+    @property
+    def num_steps(self) -> int:
+        """Steps the original takes: ceil(duration / dt) in float64."""
+        return int(math.ceil(self.duration / self.integrator.dt))
+
+    @property
+    def collision_type(self) -> str:
+        return self.collision.type if self.collision is not None else "none"
+
+    @property
+    def records_impulses(self) -> bool:
+        """Whether trajectory frames carry impulse records (spec: trajectory file)."""
+        return self.collision_type in ("simple", "continuous-time", "hybrid")
+
+
+# ---------------------------------------------------------------------------
+# validation
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One thing wrong with a scene.
+
+    ``kind`` is the element name (``particle``, ``springforce``, ``integrator``),
+    ``index`` its position among elements of its list (None for singletons),
+    ``attribute`` the attribute at fault (None for the element as a whole).
+    ``line`` is filled in by readers that know it.
+    """
+
+    kind: str
+    index: int | None
+    attribute: str | None
+    message: str
+    line: int | None = None
+    file: str | None = None
+
+    def where(self) -> str:
+        loc = []
+        if self.file is not None:
+            loc.append(f"{self.file}:{self.line}" if self.line is not None else self.file)
+        elif self.line is not None:
+            loc.append(f"line {self.line}")
+        elem = f"<{self.kind}>"
+        if self.index is not None:
+            elem += f" #{self.index}"
+        loc.append(elem)
+        if self.attribute is not None:
+            loc.append(f"attribute '{self.attribute}'")
+        return ", ".join(loc)
+
+    def __str__(self) -> str:
+        return f"{self.where()}: {self.message}"
+
+
+class SceneError(ValueError):
+    """A scene that cannot be simulated. ``problems`` lists every fault found."""
+
+    def __init__(self, problems: list[Problem] | Problem | str):
+        if isinstance(problems, str):
+            problems = [Problem("scene", None, None, problems)]
+        elif isinstance(problems, Problem):
+            problems = [problems]
+        self.problems: list[Problem] = list(problems)
+        super().__init__("\n".join(str(p) for p in self.problems))
+
+
+_OTHER_THEMES = {
+    "rigid-body": "rigid bodies",
+    "stable-fluids": "fluids",
+}
+
+
+def check(scene: Scene) -> list[Problem]:
+    """Every rule a scene must meet before it is simulated; empty when it is fine."""
+    from fosssim import registry  # late: the registry imports the force modules
+
+    out: list[Problem] = []
+
+    def bad(kind: str, index: int | None, attr: str | None, msg: str) -> None:
+        out.append(Problem(kind, index, attr, msg))
+
+    if scene.simtype != "particle-system":
+        what = _OTHER_THEMES.get(scene.simtype)
+        if what is None:
+            bad("simtype", None, "type", f"unknown simulation type '{scene.simtype}'; "
+                "expected particle-system")
+        else:
+            bad("simtype", None, "type", f"'{scene.simtype}' scenes ({what}) are not supported yet;"
+                " only particle-system scenes run")
+
+    integ = scene.integrator
+    if integ.type not in registry.integrator_names():
+        bad("integrator", None, "type", f"unknown integrator '{integ.type}'; expected one of "
+            + ", ".join(registry.integrator_names()))
+    if not (math.isfinite(integ.dt) and integ.dt > 0):
+        bad("integrator", None, "dt", f"dt must be a positive number, got {integ.dt!r}")
+    if not (math.isfinite(scene.duration) and scene.duration >= 0):
+        bad("duration", None, "time", f"duration must be a number >= 0, got {scene.duration!r}")
+    if not (math.isfinite(scene.maxsimfreq) and scene.maxsimfreq > 0):
+        bad("maxsimfreq", None, "max", f"must be a positive number, got {scene.maxsimfreq!r}")
+
+    n = len(scene.particles)
+    for k, p in enumerate(scene.particles):
+        for a in ("px", "py", "vx", "vy"):
+            if not math.isfinite(getattr(p, a)):
+                bad("particle", k, a, f"must be a finite number, got {getattr(p, a)!r}")
+        if not (math.isfinite(p.m) and p.m > 0):
+            bad("particle", k, "m", f"mass must be > 0, got {p.m!r}")
+        if not (math.isfinite(p.radius) and p.radius >= 0):
+            bad("particle", k, "radius", f"radius must be >= 0, got {p.radius!r}")
+
+    def index_ok(kind: str, k: int, attr: str, value: int, count: int, of: str) -> bool:
+        if not 0 <= value < count:
+            bad(kind, k, attr, f"{of} index {value} out of range: the scene has {count} {of}s"
+                + (f" (0..{count - 1})" if count else ""))
+            return False
+        return True
+
+    for k, e in enumerate(scene.edges):
+        ok = index_ok("edge", k, "i", e.i, n, "particle")
+        ok = index_ok("edge", k, "j", e.j, n, "particle") and ok
+        if ok and e.i == e.j:
+            bad("edge", k, "j", f"an edge needs two different particles, both ends are {e.i}")
+        if not (math.isfinite(e.radius) and e.radius >= 0):
+            bad("edge", k, "radius", f"radius must be >= 0, got {e.radius!r}")
+
+    for k, h in enumerate(scene.halfplanes):
+        if h.nx == 0 and h.ny == 0:
+            bad("halfplane", k, "nx", "the normal (nx, ny) must not be zero")
+        for a in ("px", "py", "nx", "ny"):
+            if not math.isfinite(getattr(h, a)):
+                bad("halfplane", k, a, f"must be a finite number, got {getattr(h, a)!r}")
+
+    counts = {"particle": n, "edge": len(scene.edges), "halfplane": len(scene.halfplanes)}
+    per_type: dict[str, int] = {}
+    for f in scene.forces:
+        k = per_type.get(f.type, 0)
+        per_type[f.type] = k + 1
+        cls = registry.force_class(f.type)
+        if cls is None:
+            bad(f.type, k, None, "unknown force; expected one of "
+                + ", ".join(registry.force_names()))
+            continue
+        out.extend(cls.check_params(f.params, k, counts, scene))
+
+    c = scene.collision
+    if c is not None:
+        if c.type not in COLLISION_TYPES:
+            bad("collision", None, "type", f"unknown collision type '{c.type}'; expected one of "
+                + ", ".join(COLLISION_TYPES))
+        if not (0.0 <= c.COR <= 1.0):
+            bad("collision", None, "COR", f"coefficient of restitution must be in [0, 1], got {c.COR!r}")
+        if not (math.isfinite(c.k) and c.k >= 0):
+            bad("collision", None, "k", f"stiffness must be >= 0, got {c.k!r}")
+        if not (math.isfinite(c.thickness) and c.thickness >= 0):
+            bad("collision", None, "thickness", f"thickness must be >= 0, got {c.thickness!r}")
+        if c.maxiters < 0:
+            bad("collision", None, "maxiters", f"must be >= 0, got {c.maxiters!r}")
+    if scene.collisiondetection not in DETECTION_TYPES:
+        bad("collisiondetection", None, "type", f"unknown collision detection "
+            f"'{scene.collisiondetection}'; expected one of " + ", ".join(DETECTION_TYPES))
+
+    for kind, items, of in (("particlecolor", scene.particlecolors, "particle"),
+                            ("edgecolor", scene.edgecolors, "edge"),
+                            ("halfplanecolor", scene.halfplanecolors, "halfplane"),
+                            ("particlepath", scene.particlepaths, "particle")):
+        for k, item in enumerate(items):
+            index_ok(kind, k, "i", item.i, counts[of], of)
+    return out
+
+
+def validate(scene: Scene) -> Scene:
+    """Return ``scene`` unchanged, or raise :class:`SceneError` with every problem."""
+    problems = check(scene)
+    if problems:
+        raise SceneError(problems)
+    return scene

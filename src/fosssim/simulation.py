@@ -1,0 +1,105 @@
+"""Simulation: a System, its state and the step loop. No I/O, no drawing.
+
+Drive it step by step (``step``), set its state from outside (``set_state``:
+the grader does, and so can a process that owns the scene and sends states),
+and read energies and momentum for plots.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fosssim import collisions, registry
+from fosssim.impulse import Impulse
+from fosssim.scene import Scene
+from fosssim.system import System
+
+__all__ = ["Simulation", "Frame"]
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass
+class Frame:
+    """The state after ``step`` steps (step 0 is the initial state)."""
+
+    step: int
+    t: float
+    x: FloatArray
+    v: FloatArray
+    impulses: list[Impulse] = field(default_factory=list)
+
+
+class Simulation:
+    """Steps a scene with its integrator and collision handling."""
+
+    def __init__(self, scene: Scene | System):
+        self.system = scene if isinstance(scene, System) else System(scene)
+        self.scene = self.system.scene
+        self.dt: float = self.scene.integrator.dt
+        self.integrate = registry.integrator(self.scene.integrator.type)
+        self.collisions = collisions.handler_for(self.system)
+        self.x: FloatArray = self.system.x0.copy()
+        self.v: FloatArray = self.system.v0.copy()
+        self.step_index = 0
+        self.impulses: list[Impulse] = []
+
+    @property
+    def t(self) -> float:
+        return self.step_index * self.dt
+
+    @property
+    def num_steps(self) -> int:
+        return self.scene.num_steps
+
+    def reset(self) -> None:
+        self.set_state(self.system.x0, self.system.v0, 0)
+
+    def set_state(self, x: FloatArray, v: FloatArray, step_index: int | None = None) -> None:
+        """Replace the state (copied); ``step_index`` sets the clock if given."""
+        self.x = np.array(x, dtype=np.float64, copy=True)
+        self.v = np.array(v, dtype=np.float64, copy=True)
+        if step_index is not None:
+            self.step_index = step_index
+        self.impulses = []
+
+    def step(self) -> list[Impulse]:
+        """Advance one step; returns (and keeps in ``impulses``) this step's impulses."""
+        x_old, v_old = self.x, self.v
+        x_new, v_new = self.integrate(self.system, x_old, v_old, self.dt)
+        impulses: list[Impulse] = []
+        if self.collisions is not None:
+            x_new, v_new = x_new.copy(), v_new.copy()
+            impulses = self.collisions.handle(x_old, v_old, x_new, v_new, self.dt)
+        self.x, self.v = x_new, v_new
+        self.step_index += 1
+        self.impulses = impulses
+        return impulses
+
+    def frame(self) -> Frame:
+        return Frame(self.step_index, self.t, self.x.copy(), self.v.copy(), list(self.impulses))
+
+    def frames(self, steps: int | None = None,
+               progress: Callable[[int], None] | None = None) -> Iterator[Frame]:
+        """The current frame, then one per step, ``steps`` (default: the scene's) in all."""
+        steps = self.num_steps if steps is None else steps
+        yield self.frame()
+        for k in range(steps):
+            self.step()
+            if progress is not None:
+                progress(k + 1)
+            yield self.frame()
+
+    # --- read-outs --------------------------------------------------------------
+    def kinetic_energy(self) -> float:
+        return self.system.kinetic_energy(self.v)
+
+    def potential_energy(self) -> float:
+        return self.system.potential_energy(self.x, self.v)
+
+    def momentum(self) -> FloatArray:
+        return self.system.momentum(self.v)

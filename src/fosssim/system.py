@@ -1,0 +1,98 @@
+"""System: a Scene compiled to the arrays the integrators work on.
+
+Layout (spec, "Data layout"): N particles; ``x``, ``v`` and ``m`` are float64
+arrays of length 2N with particle i at [2i, 2i+1] (each mass repeated twice so
+that ``F / m`` is elementwise). Forces are grouped by type, one batched object
+per type, in the original's application order.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fosssim import registry
+from fosssim.forces.base import Force
+from fosssim.scene import Scene, validate
+from fosssim.sparse import Assembler, Triplets
+
+__all__ = ["System"]
+
+FloatArray = NDArray[np.float64]
+
+
+class System:
+    """Arrays of a scene and its forces; stateless (x and v are passed in)."""
+
+    def __init__(self, scene: Scene, *, checked: bool = False):
+        if not checked:
+            validate(scene)
+        self.scene = scene
+        ps = scene.particles
+        self.n: int = len(ps)
+        self.x0: FloatArray = np.array([c for p in ps for c in (p.px, p.py)], dtype=np.float64)
+        self.v0: FloatArray = np.array([c for p in ps for c in (p.vx, p.vy)], dtype=np.float64)
+        self.m: FloatArray = np.repeat(np.array([p.m for p in ps], dtype=np.float64), 2)
+        self.fixed: NDArray[np.bool_] = np.array([p.fixed for p in ps], dtype=bool)
+        self.fixed_dofs: NDArray[np.bool_] = np.repeat(self.fixed, 2)
+        self.radii: FloatArray = np.array([p.radius for p in ps], dtype=np.float64)
+        self.edges: NDArray[np.int64] = np.array([(e.i, e.j) for e in scene.edges],
+                                                 dtype=np.int64).reshape(-1, 2)
+        self.edge_radii: FloatArray = np.array([e.radius for e in scene.edges], dtype=np.float64)
+        self.halfplane_points: FloatArray = np.array(
+            [(h.px, h.py) for h in scene.halfplanes], dtype=np.float64).reshape(-1, 2)
+        self.halfplane_normals: FloatArray = np.array(
+            [(h.nx, h.ny) for h in scene.halfplanes], dtype=np.float64).reshape(-1, 2)
+        self.forces: list[Force] = self._build_forces(scene)
+        self.assembler = Assembler(2 * self.n, self.fixed_dofs)
+        self.diagonal = np.arange(2 * self.n, dtype=np.int64)
+
+    def _build_forces(self, scene: Scene) -> list[Force]:
+        from fosssim import collisions  # late: collisions builds on System
+
+        groups: dict[str, list[dict[str, Any]]] = defaultdict(list)
+        for f in scene.forces:
+            groups[f.type].append(f.params)
+        forces: list[Force] = []
+        for name, instances in groups.items():
+            cls = registry.force_class(name)
+            assert cls is not None  # validated
+            forces.append(cls(instances, self))
+        forces.extend(collisions.forces_for(self))
+        forces.sort(key=lambda f: f.order)  # stable: same-order types keep file order
+        return forces
+
+    # --- what integrators ask --------------------------------------------------
+    def gradient(self, x: FloatArray, v: FloatArray) -> FloatArray:
+        """dU/dx of all forces, shape (2N,)."""
+        grad = np.zeros(2 * self.n)
+        for f in self.forces:
+            f.add_gradient(x, v, grad)
+        return grad
+
+    def force(self, x: FloatArray, v: FloatArray) -> FloatArray:
+        """F = -dU/dx with the rows of fixed particles zeroed, shape (2N,)."""
+        F = -self.gradient(x, v)
+        F[self.fixed_dofs] = 0.0
+        return F
+
+    def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
+        for f in self.forces:
+            f.add_hess_x(x, v, H)
+
+    def add_hess_v(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
+        for f in self.forces:
+            f.add_hess_v(x, v, H)
+
+    def potential_energy(self, x: FloatArray, v: FloatArray) -> float:
+        return float(sum(f.energy(x, v) for f in self.forces))
+
+    def kinetic_energy(self, v: FloatArray) -> float:
+        return float(0.5 * np.dot(self.m, v * v))
+
+    def momentum(self, v: FloatArray) -> FloatArray:
+        """Total linear momentum, shape (2,)."""
+        return (self.m * v).reshape(-1, 2).sum(axis=0)
