@@ -1,0 +1,130 @@
+"""Built-in demo scenes, written for this project (not course files).
+
+Each demo is a function returning a :class:`~fosssim.scene.Scene`; the gallery
+shows them in the order of ``DEMOS``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+from fosssim.scene import (Edge, ForceSpec, IndexedColor, Integrator, Particle, ParticlePath,
+                           Scene, Viewport, validate)
+
+__all__ = ["DEMOS", "demo_names", "load_demo", "cloth"]
+
+
+def two_particle_spring() -> Scene:
+    """The 2014 online port's example: two particles joined by a spring."""
+    return Scene(
+        description="Two particles joined by a spring, thrown sideways (the classic first scene).",
+        duration=20.0, integrator=Integrator(type="symplectic-euler", dt=0.01),
+        viewport=Viewport(cx=0.0, cy=6.0, size=14.0),
+        particles=[Particle(m=1, px=-4, py=0, vx=1, vy=1, radius=1),
+                   Particle(m=1, px=4, py=0, vx=1, vy=1, radius=1)],
+        edges=[Edge(i=0, j=1)],
+        forces=[ForceSpec(type="springforce", edge=0, k=1.0, l0=4.0, b=0.0)],
+    )
+
+
+def pendulum_chain(links: int = 6) -> Scene:
+    """A chain of stiff springs hanging from a fixed particle, released sideways."""
+    ps = [Particle(m=1, px=0, py=0, fixed=True, radius=0.08)]
+    ps += [Particle(m=1, px=0.5 * k, py=0, radius=0.08) for k in range(1, links + 1)]
+    edges = [Edge(i=k, j=k + 1, radius=0.02) for k in range(links)]
+    forces = [ForceSpec(type="springforce", edge=k, k=2000.0, l0=0.5, b=0.0) for k in range(links)]
+    forces.append(ForceSpec(type="simplegravity", fx=0.0, fy=-9.81))
+    return Scene(
+        description="A pendulum chain of stiff springs under gravity (linearized implicit Euler).",
+        duration=20.0, integrator=Integrator(type="linearized-implicit-euler", dt=0.005),
+        viewport=Viewport(cx=0.0, cy=-1.5, size=7.5), particles=ps, edges=edges, forces=forces,
+        particlecolors=[IndexedColor(i=0, r=0.2, g=0.2, b=0.2)],
+        particlepaths=[ParticlePath(i=links, duration=4.0, r=0.1, g=0.3, b=0.9)],
+    )
+
+
+def cloth(g: int = 20, size: float = 4.0, *, shear: bool = True, pinned: bool = True,
+          integrator: str = "linearized-implicit-euler", dt: float = 0.01,
+          k: float = 500.0, b: float = 0.5) -> Scene:
+    """A g x g cloth of structural (and shear) springs, pinned at its top corners."""
+    h = size / (g - 1)
+    ps = []
+    for r in range(g):
+        for c in range(g):
+            fixed = pinned and r == 0 and c in (0, g - 1)
+            ps.append(Particle(m=1.0 / (g * g) * 100, px=-size / 2 + c * h, py=-r * h,
+                               fixed=fixed, radius=0.3 * h))
+    idx = lambda r, c: r * g + c  # noqa: E731
+    pairs = []
+    for r in range(g):
+        for c in range(g):
+            if c + 1 < g:
+                pairs.append((idx(r, c), idx(r, c + 1), h))
+            if r + 1 < g:
+                pairs.append((idx(r, c), idx(r + 1, c), h))
+            if shear and r + 1 < g and c + 1 < g:
+                pairs.append((idx(r, c), idx(r + 1, c + 1), h * math.sqrt(2)))
+                pairs.append((idx(r, c + 1), idx(r + 1, c), h * math.sqrt(2)))
+    edges = [Edge(i=i, j=j, radius=0.05 * h) for i, j, _ in pairs]
+    forces = [ForceSpec(type="springforce", edge=e, k=k, l0=l0, b=b)
+              for e, (_, _, l0) in enumerate(pairs)]
+    forces.append(ForceSpec(type="simplegravity", fx=0.0, fy=-9.81))
+    return Scene(
+        description=f"A {g}x{g} cloth of springs pinned at two corners.",
+        duration=10.0, integrator=Integrator(type=integrator, dt=dt),
+        viewport=Viewport(cx=0.0, cy=-size / 2, size=size * 1.6), particles=ps, edges=edges,
+        forces=forces,
+    )
+
+
+def orbit() -> Scene:
+    """A light planet on an elliptical orbit around a heavy fixed sun."""
+    return Scene(
+        description="A planet on an elliptical orbit around a fixed sun (symplectic Euler keeps it closed).",
+        duration=60.0, integrator=Integrator(type="symplectic-euler", dt=0.005),
+        viewport=Viewport(cx=0.0, cy=0.0, size=6.0),
+        particles=[Particle(m=1000.0, px=0, py=0, fixed=True, radius=0.25),
+                   Particle(m=1.0, px=2.0, py=0, vx=0, vy=1.8, radius=0.08)],
+        forces=[ForceSpec(type="gravitationalforce", i=0, j=1, G=0.01)],
+        particlecolors=[IndexedColor(i=0, r=0.95, g=0.7, b=0.1),
+                        IndexedColor(i=1, r=0.1, g=0.4, b=0.9)],
+        particlepaths=[ParticlePath(i=1, duration=40.0, r=0.1, g=0.4, b=0.9)],
+    )
+
+
+def vortex() -> Scene:
+    """Light particles swirling around two heavy vortex centres."""
+    ps = [Particle(m=1e9, px=0, py=0, radius=0.12), Particle(m=1e9, px=0, py=5, radius=0.12)]
+    forces = []
+    colors = [IndexedColor(i=0, r=0.9, g=0.1, b=0.1), IndexedColor(i=1, r=0.9, g=0.1, b=0.1)]
+    paths = []
+    for k in range(8):
+        a = 2 * math.pi * k / 8
+        ps.append(Particle(m=1.0, px=2.5 + 1.2 * math.cos(a), py=2.5 + 1.2 * math.sin(a),
+                           radius=0.08))
+        for c in (0, 1):
+            forces.append(ForceSpec(type="vortexforce", i=c, j=k + 2, kbs=0.8, kvc=1000.0))
+        paths.append(ParticlePath(i=k + 2, duration=5.0, r=0.1, g=0.2, b=0.9))
+    return Scene(description="Particles carried around two vortices.", duration=60.0,
+                 integrator=Integrator(type="symplectic-euler", dt=0.005),
+                 viewport=Viewport(cx=0.0, cy=2.5, size=12.0), particles=ps, forces=forces,
+                 particlecolors=colors, particlepaths=paths)
+
+
+DEMOS: dict[str, Callable[[], Scene]] = {
+    "spring": two_particle_spring,
+    "pendulum-chain": pendulum_chain,
+    "cloth": cloth,
+    "orbit": orbit,
+    "vortex": vortex,
+}
+
+
+def demo_names() -> list[str]:
+    return list(DEMOS)
+
+
+def load_demo(name: str) -> Scene:
+    """The demo scene called ``name`` (validated). KeyError if there is none."""
+    return validate(DEMOS[name]())
