@@ -1,0 +1,300 @@
+"""The web app's message schema, in one place: HTTP bodies, WebSocket messages, frame layout.
+
+Everything the page and the server say to each other is declared here, as
+pydantic models (JSON) and constants (the binary frame). ``web/src/protocol.ts``
+is generated from this module (``python scripts/gen_protocol.py``) and a test
+fails when the checked-in file differs, so both sides always agree.
+
+A field with a default is always present in what the server sends, and the
+generated TypeScript types make it required; the server accepts messages with
+it left out.
+"""
+
+from __future__ import annotations
+
+import struct
+from typing import Annotated, Any, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from fosssim.scene import Problem as CoreProblem
+from fosssim.scene import Scene
+
+__all__ = [
+    "WS_PATH", "FRAME_KIND_POSITIONS", "FRAME_HEADER_FORMAT", "FRAME_HEADER_BYTES",
+    "FRAME_OFFSETS", "STEPS_PER_FRAME_MAX", "RATE_MIN", "RATE_MAX", "RATE_DEFAULT",
+    "STEP_COUNT_MAX",
+    "Problem", "ParamInfo", "ForceType", "InfoResponse", "SceneSummary", "ScenesResponse",
+    "SceneResponse", "ProblemsResponse", "SaveRequest", "SaveResponse", "ParseRequest",
+    "ParseResponse", "ExportRequest",
+    "LoadMessage", "PlayMessage", "PauseMessage", "StepMessage", "ResetMessage",
+    "SpeedMessage", "RateMessage", "ClientMessage",
+    "LoadedMessage", "ProblemsMessage", "StateMessage", "ErrorMessage", "ServerMessage",
+    "SCHEMA_MODELS", "SCHEMA_UNIONS", "SCHEMA_CONSTANTS",
+    "pack_frame_header",
+]
+
+# ---------------------------------------------------------------------------
+# constants
+
+WS_PATH = "/ws"
+
+# Binary frame, little-endian: uint32 kind, uint32 step, float64 t, float64 kinetic,
+# float64 potential, float64 momentum_x, float64 momentum_y, then float32 xy[2N].
+# Readers take N from the `loaded` message and ignore any trailing bytes (a later
+# version may append velocities and impulses).
+FRAME_KIND_POSITIONS = 1
+FRAME_HEADER_FORMAT = "<IIddddd"
+FRAME_HEADER_BYTES = struct.calcsize(FRAME_HEADER_FORMAT)
+FRAME_OFFSETS = {
+    "kind": 0, "step": 4, "t": 8, "kinetic": 16, "potential": 24,
+    "momentum_x": 32, "momentum_y": 40, "positions": 48,
+}
+assert FRAME_HEADER_BYTES == 48 == FRAME_OFFSETS["positions"]
+
+STEPS_PER_FRAME_MAX = 1000
+STEP_COUNT_MAX = 100_000
+RATE_MIN = 0.1      # frames per second while playing
+RATE_MAX = 240.0
+RATE_DEFAULT = 60.0
+
+
+def pack_frame_header(step: int, t: float, kinetic: float, potential: float,
+                      momentum_x: float, momentum_y: float) -> bytes:
+    """The 48-byte header of a positions frame."""
+    return struct.pack(FRAME_HEADER_FORMAT, FRAME_KIND_POSITIONS, step, t, kinetic, potential,
+                       momentum_x, momentum_y)
+
+
+class _Message(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+# ---------------------------------------------------------------------------
+# shared parts
+
+
+class Problem(_Message):
+    """One thing wrong with a scene (``fosssim.scene.Problem``, without the file name)."""
+
+    kind: str
+    index: int | None = None
+    attribute: str | None = None
+    message: str
+    line: int | None = None
+
+    @classmethod
+    def of(cls, p: CoreProblem) -> Problem:
+        return cls(kind=p.kind, index=p.index, attribute=p.attribute, message=p.message,
+                   line=p.line)
+
+
+# ---------------------------------------------------------------------------
+# HTTP
+
+
+class ParamInfo(_Message):
+    """One parameter of a force type (``fosssim.Param.describe()``)."""
+
+    name: str
+    kind: Literal["float", "int", "particle", "edge", "bool"]
+    required: bool
+    default: float | int | None = None
+    rule: Literal["any", "positive", "nonnegative", "below_one"]
+    doc: str = ""
+
+
+class ForceType(_Message):
+    """A force the scene builder can add (``fosssim.Force.describe()``)."""
+
+    type: str
+    description: str
+    params: list[ParamInfo]
+    has_energy: bool
+    has_hess_x: bool
+    has_hess_v: bool
+
+
+class InfoResponse(_Message):
+    """``GET /api/info``."""
+
+    version: str
+    workspace: str | None
+    forces: list[ForceType]
+    integrators: list[str]
+    collision_types: list[str]
+
+
+class SceneSummary(_Message):
+    name: str
+    title: str
+    source: Literal["demo", "workspace"]
+
+
+class ScenesResponse(_Message):
+    """``GET /api/scenes``: the demos, then the workspace's .xml/.json files."""
+
+    scenes: list[SceneSummary]
+
+
+class SceneResponse(_Message):
+    """``GET /api/scenes/{name}``."""
+
+    name: str
+    scene: Scene
+
+
+class ProblemsResponse(_Message):
+    """Any 4xx answer about a scene: what is wrong and where."""
+
+    problems: list[Problem]
+
+
+class SaveRequest(_Message):
+    """``PUT /api/scenes/{name}``."""
+
+    scene: dict[str, Any] = Field(description="SceneJSON; validated by the server", json_schema_extra={"tsType": "Scene"})
+    format: Literal["xml", "json"] = "json"
+
+
+class SaveResponse(_Message):
+    name: str
+
+
+class ParseRequest(_Message):
+    """``POST /api/parse``: a file the user picked or dropped."""
+
+    text: str
+    format: Literal["xml", "json"]
+    filename: str = ""
+
+
+class ParseResponse(_Message):
+    scene: Scene
+
+
+class ExportRequest(_Message):
+    """``POST /api/export``: answered with the file's text."""
+
+    scene: dict[str, Any] = Field(description="SceneJSON; validated by the server", json_schema_extra={"tsType": "Scene"})
+    format: Literal["xml", "json"]
+
+
+# ---------------------------------------------------------------------------
+# WebSocket, page -> server (JSON text)
+
+
+class LoadMessage(_Message):
+    """Replace the session's scene (paused at frame 0), or get ``problems`` and keep the old one."""
+
+    type: Literal["load"]
+    scene: dict[str, Any] = Field(description="SceneJSON; validated by the server", json_schema_extra={"tsType": "Scene"})
+
+
+class PlayMessage(_Message):
+    type: Literal["play"]
+
+
+class PauseMessage(_Message):
+    type: Literal["pause"]
+
+
+class StepMessage(_Message):
+    """Take ``count`` steps (while paused), sending one frame per step."""
+
+    type: Literal["step"]
+    count: int = Field(1, ge=1, le=STEP_COUNT_MAX)
+
+
+class ResetMessage(_Message):
+    """Back to frame 0 of the current scene, paused."""
+
+    type: Literal["reset"]
+
+
+class SpeedMessage(_Message):
+    """Simulation steps taken per frame sent while playing."""
+
+    type: Literal["speed"]
+    steps_per_frame: int = Field(ge=1, le=STEPS_PER_FRAME_MAX)
+
+
+class RateMessage(_Message):
+    """Frames sent per second while playing."""
+
+    type: Literal["rate"]
+    fps: float = Field(ge=RATE_MIN, le=RATE_MAX)
+
+
+ClientMessage = Annotated[
+    Union[LoadMessage, PlayMessage, PauseMessage, StepMessage, ResetMessage, SpeedMessage,
+          RateMessage],
+    Field(discriminator="type"),
+]
+
+
+# ---------------------------------------------------------------------------
+# WebSocket, server -> page (JSON text; frames are binary, see FRAME_*)
+
+
+class LoadedMessage(_Message):
+    """A scene was loaded: frame 0 follows as a binary frame."""
+
+    type: Literal["loaded"] = "loaded"
+    scene: Scene
+    n: int = Field(description="number of particles")
+    dt: float
+    num_steps: int = Field(description="steps of the scene's duration")
+    edges: list[tuple[int, int]]
+
+
+class ProblemsMessage(_Message):
+    """A ``load`` was refused; the previous scene goes on as it was."""
+
+    type: Literal["problems"] = "problems"
+    problems: list[Problem]
+
+
+class StateMessage(_Message):
+    """Sent after play, pause, reset and when playing stops by itself."""
+
+    type: Literal["state"] = "state"
+    playing: bool
+    step: int
+
+
+class ErrorMessage(_Message):
+    """Something failed (the simulation, or a message the server could not read)."""
+
+    type: Literal["error"] = "error"
+    message: str
+
+
+ServerMessage = Annotated[
+    Union[LoadedMessage, ProblemsMessage, StateMessage, ErrorMessage],
+    Field(discriminator="type"),
+]
+
+# What the TypeScript generator writes, in this order.
+SCHEMA_MODELS: list[type[BaseModel]] = [
+    Problem, ParamInfo, ForceType, InfoResponse, SceneSummary, ScenesResponse, SceneResponse,
+    ProblemsResponse, SaveRequest, SaveResponse, ParseRequest, ParseResponse, ExportRequest,
+    LoadMessage, PlayMessage, PauseMessage, StepMessage, ResetMessage, SpeedMessage, RateMessage,
+    LoadedMessage, ProblemsMessage, StateMessage, ErrorMessage,
+]
+SCHEMA_UNIONS: dict[str, list[type[BaseModel]]] = {
+    "ClientMessage": [LoadMessage, PlayMessage, PauseMessage, StepMessage, ResetMessage,
+                      SpeedMessage, RateMessage],
+    "ServerMessage": [LoadedMessage, ProblemsMessage, StateMessage, ErrorMessage],
+}
+SCHEMA_CONSTANTS: dict[str, Any] = {
+    "WS_PATH": WS_PATH,
+    "FRAME_KIND_POSITIONS": FRAME_KIND_POSITIONS,
+    "FRAME_HEADER_BYTES": FRAME_HEADER_BYTES,
+    "FRAME_OFFSETS": FRAME_OFFSETS,
+    "STEPS_PER_FRAME_MAX": STEPS_PER_FRAME_MAX,
+    "STEP_COUNT_MAX": STEP_COUNT_MAX,
+    "RATE_MIN": RATE_MIN,
+    "RATE_MAX": RATE_MAX,
+    "RATE_DEFAULT": RATE_DEFAULT,
+}

@@ -1,0 +1,304 @@
+// GENERATED from src/fosssim/server/protocol.py by scripts/gen_protocol.py. Do not edit:
+// change the Python models and run `python scripts/gen_protocol.py`.
+/* eslint-disable */
+
+// ---- binary frame layout and limits
+
+export const WS_PATH = "/ws";
+export const FRAME_KIND_POSITIONS = 1;
+export const FRAME_HEADER_BYTES = 48;
+export const FRAME_OFFSETS = {
+  kind: 0,
+  step: 4,
+  t: 8,
+  kinetic: 16,
+  potential: 24,
+  momentum_x: 32,
+  momentum_y: 40,
+  positions: 48,
+} as const;
+export const STEPS_PER_FRAME_MAX = 1000;
+export const STEP_COUNT_MAX = 100000;
+export const RATE_MIN = 0.1;
+export const RATE_MAX = 240.0;
+export const RATE_DEFAULT = 60.0;
+
+// ---- models
+
+/** Something failed (the simulation, or a message the server could not read). */
+export interface ErrorMessage {
+  type: "error";
+  message: string;
+}
+
+/** ``POST /api/export``: answered with the file's text. */
+export interface ExportRequest {
+  /** SceneJSON; validated by the server */
+  scene: Scene;
+  format: "xml" | "json";
+}
+
+/** A force the scene builder can add (``fosssim.Force.describe()``). */
+export interface ForceType {
+  type: string;
+  description: string;
+  params: ParamInfo[];
+  has_energy: boolean;
+  has_hess_x: boolean;
+  has_hess_v: boolean;
+}
+
+/** ``GET /api/info``. */
+export interface InfoResponse {
+  version: string;
+  workspace: string | null;
+  forces: ForceType[];
+  integrators: string[];
+  collision_types: string[];
+}
+
+/** Replace the session's scene (paused at frame 0), or get ``problems`` and keep the old one. */
+export interface LoadMessage {
+  type: "load";
+  /** SceneJSON; validated by the server */
+  scene: Scene;
+}
+
+/** A scene was loaded: frame 0 follows as a binary frame. */
+export interface LoadedMessage {
+  type: "loaded";
+  scene: Scene;
+  /** number of particles */
+  n: number;
+  dt: number;
+  /** steps of the scene's duration */
+  num_steps: number;
+  edges: [number, number][];
+}
+
+/** One parameter of a force type (``fosssim.Param.describe()``). */
+export interface ParamInfo {
+  name: string;
+  kind: "float" | "int" | "particle" | "edge" | "bool";
+  required: boolean;
+  default: number | null;
+  rule: "any" | "positive" | "nonnegative" | "below_one";
+  doc: string;
+}
+
+/** ``POST /api/parse``: a file the user picked or dropped. */
+export interface ParseRequest {
+  text: string;
+  format: "xml" | "json";
+  filename: string;
+}
+
+export interface ParseResponse {
+  scene: Scene;
+}
+
+export interface PauseMessage {
+  type: "pause";
+}
+
+export interface PlayMessage {
+  type: "play";
+}
+
+/** One thing wrong with a scene (``fosssim.scene.Problem``, without the file name). */
+export interface Problem {
+  kind: string;
+  index: number | null;
+  attribute: string | null;
+  message: string;
+  line: number | null;
+}
+
+/** A ``load`` was refused; the previous scene goes on as it was. */
+export interface ProblemsMessage {
+  type: "problems";
+  problems: Problem[];
+}
+
+/** Any 4xx answer about a scene: what is wrong and where. */
+export interface ProblemsResponse {
+  problems: Problem[];
+}
+
+/** Frames sent per second while playing. */
+export interface RateMessage {
+  type: "rate";
+  fps: number;
+}
+
+/** Back to frame 0 of the current scene, paused. */
+export interface ResetMessage {
+  type: "reset";
+}
+
+/** ``PUT /api/scenes/{name}``. */
+export interface SaveRequest {
+  /** SceneJSON; validated by the server */
+  scene: Scene;
+  format: "xml" | "json";
+}
+
+export interface SaveResponse {
+  name: string;
+}
+
+/** ``GET /api/scenes/{name}``. */
+export interface SceneResponse {
+  name: string;
+  scene: Scene;
+}
+
+export interface SceneSummary {
+  name: string;
+  title: string;
+  source: "demo" | "workspace";
+}
+
+/** ``GET /api/scenes``: the demos, then the workspace's .xml/.json files. */
+export interface ScenesResponse {
+  scenes: SceneSummary[];
+}
+
+/** Simulation steps taken per frame sent while playing. */
+export interface SpeedMessage {
+  type: "speed";
+  steps_per_frame: number;
+}
+
+/** Sent after play, pause, reset and when playing stops by itself. */
+export interface StateMessage {
+  type: "state";
+  playing: boolean;
+  step: number;
+}
+
+/** Take ``count`` steps (while paused), sending one frame per step. */
+export interface StepMessage {
+  type: "step";
+  count: number;
+}
+
+/** Collision handling. Defaults depend on the type (see ``Collision.defaults``). */
+export interface Collision {
+  type: string;
+  COR: number;
+  k: number;
+  thickness: number;
+  maxiters: number;
+}
+
+export interface Color {
+  r: number;
+  g: number;
+  b: number;
+}
+
+/** A segment between particles ``i`` and ``j``, drawn (and collided) as a capsule. */
+export interface Edge {
+  i: number;
+  j: number;
+  radius: number;
+}
+
+/**
+ * One force instance: ``type`` is its XML element name; its parameters follow.
+ *
+ * The parameters (``edge``, ``k``, ``l0``...) are those the force registry
+ * declares for the type; they are validated by :func:`check`, not here, so
+ * that forces registered at run time need no schema change.
+ */
+export interface ForceSpec {
+  type: string;
+  [key: string]: unknown;
+}
+
+/** The solid side of the line through (px, py) opposite to the normal (nx, ny). */
+export interface Halfplane {
+  px: number;
+  py: number;
+  nx: number;
+  ny: number;
+}
+
+export interface IndexedColor {
+  i: number;
+  r: number;
+  g: number;
+  b: number;
+}
+
+export interface Integrator {
+  type: string;
+  dt: number;
+}
+
+/** One point mass. Position/velocity in scene units, mass > 0. */
+export interface Particle {
+  m: number;
+  px: number;
+  py: number;
+  vx: number;
+  vy: number;
+  fixed: boolean;
+  radius: number;
+}
+
+export interface ParticlePath {
+  i: number;
+  duration: number;
+  r: number;
+  g: number;
+  b: number;
+}
+
+/** A whole scene, with every default filled in. */
+export interface Scene {
+  description: string;
+  simtype: string;
+  duration: number;
+  integrator: Integrator;
+  maxsimfreq: number;
+  viewport: Viewport | null;
+  backgroundcolor: Color | null;
+  particles: Particle[];
+  edges: Edge[];
+  halfplanes: Halfplane[];
+  forces: ForceSpec[];
+  collision: Collision | null;
+  collisiondetection: string;
+  particlecolors: IndexedColor[];
+  edgecolors: IndexedColor[];
+  halfplanecolors: IndexedColor[];
+  particlepaths: ParticlePath[];
+  /** <scenetag tag=...> values */
+  tags: string[];
+}
+
+export interface Viewport {
+  cx: number;
+  cy: number;
+  size: number;
+}
+
+// ---- unions by "type"
+
+export type ClientMessage =
+  | LoadMessage
+  | PlayMessage
+  | PauseMessage
+  | StepMessage
+  | ResetMessage
+  | SpeedMessage
+  | RateMessage
+;
+export type ServerMessage =
+  | LoadedMessage
+  | ProblemsMessage
+  | StateMessage
+  | ErrorMessage
+;
