@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from fosssim.cli.common import CliError, report_errors
 
 # Subcommand modules, in the order --help lists them.
-COMMANDS = ["run", "grade", "convert", "demo"]
+COMMANDS = ["run", "grade", "convert", "demo", "serve"]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,125 @@
+"""fosssim serve: the web app (player, scene builder, plots) on a local server."""
+
+from __future__ import annotations
+
+import argparse
+import errno
+import socket
+import sys
+import threading
+import time
+from pathlib import Path
+
+NAME = "serve"
+HELP = "open the simulator in the browser"
+DESCRIPTION = """Start a local web server and open the simulator in the browser: a gallery
+of demo scenes (the first one plays at once), the scene builder, the player and plots.
+With a folder, its .xml and .json scenes are listed too, and saving writes back there."""
+EXAMPLES = """examples:
+  fosssim serve                      # the demos, on http://127.0.0.1:8765/
+  fosssim serve my-scenes/           # also the scenes in my-scenes/ (saved back there)
+  fosssim serve --port 9000 --no-browser
+"""
+
+DEFAULT_PORT = 8765
+_TRIES = 10  # ports tried after the default one when it is busy
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("workspace", nargs="?", metavar="WORKSPACE_DIR",
+                   help="a folder of .xml/.json scenes to list and save into")
+    p.add_argument("--port", type=int, default=None,
+                   help=f"port to listen on (default {DEFAULT_PORT}, or the next free one)")
+    p.add_argument("--host", default="127.0.0.1",
+                   help="address to listen on (default 127.0.0.1: this machine only)")
+    p.add_argument("--no-browser", action="store_true", help="do not open a browser")
+
+
+def _bind(host: str, port: int) -> socket.socket:
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    sock = socket.socket(family, socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        sock.bind((host, port))
+    except BaseException:
+        sock.close()
+        raise
+    sock.listen(128)
+    sock.set_inheritable(True)
+    return sock
+
+
+def _listen(host: str, port: int | None) -> socket.socket:
+    """A listening socket on ``port``, or on the first free one from the default port."""
+    from fosssim.cli.common import CliError
+    ports = [port] if port is not None else range(DEFAULT_PORT, DEFAULT_PORT + _TRIES + 1)
+    last: OSError | None = None
+    for p in ports:
+        try:
+            return _bind(host, p)
+        except OSError as exc:
+            last = exc
+            if exc.errno != errno.EADDRINUSE:
+                break
+    assert last is not None
+    if last.errno == errno.EADDRINUSE:
+        if port is not None:
+            raise CliError(f"port {port} is in use (another fosssim serve?); choose another "
+                           "with --port, or stop what is using it")
+        raise CliError(f"ports {DEFAULT_PORT}-{DEFAULT_PORT + _TRIES} are all in use; "
+                       "choose one with --port")
+    raise CliError(f"cannot listen on {host}:{ports[0]}: {last.strerror or last}")
+
+
+def main(args: argparse.Namespace) -> int:
+    import uvicorn
+
+    from fosssim.cli.common import CliError
+    from fosssim.server.app import STATIC_DIR, create_app
+
+    workspace = None
+    if args.workspace is not None:
+        workspace = Path(args.workspace)
+        if not workspace.exists():
+            raise CliError(f"no such folder: {args.workspace}")
+        if not workspace.is_dir():
+            raise CliError(f"{args.workspace} is a file, not a folder: give the folder that "
+                           "holds your scenes")
+    if args.port is not None and not 0 <= args.port <= 65535:
+        raise CliError(f"--port must be between 0 and 65535, got {args.port}")
+    sock = _listen(args.host, args.port)
+    port = sock.getsockname()[1]
+    shown_host = f"[{args.host}]" if ":" in args.host else args.host
+    if args.host in ("0.0.0.0", "::"):
+        shown_host = "127.0.0.1"
+    url = f"http://{shown_host}:{port}/"
+
+    app = create_app(workspace)
+    config = uvicorn.Config(app, log_level="warning", ws_per_message_deflate=False,
+                            lifespan="off")
+    server = uvicorn.Server(config)
+    if not (STATIC_DIR / "index.html").is_file():
+        print(f"fosssim: warning: the front end is not built ({STATIC_DIR} is missing); "
+              "run 'pip install -e .' to build it", file=sys.stderr)
+    where = f", workspace {workspace.resolve()}" if workspace is not None else ", demo gallery"
+    print(f"fosssim: serving {url}{where} (Ctrl-C stops)", flush=True)
+    if not args.no_browser:
+        threading.Thread(target=_open_when_ready, args=(server, url), daemon=True).start()
+    try:
+        server.run(sockets=[sock])
+    finally:
+        sock.close()
+    return 0
+
+
+def _open_when_ready(server: object, url: str) -> None:
+    import webbrowser
+    for _ in range(200):
+        if getattr(server, "started", False):
+            break
+        time.sleep(0.05)
+    try:
+        if not webbrowser.open(url):
+            print(f"fosssim: open {url} in your browser", file=sys.stderr)
+    except Exception:
+        print(f"fosssim: open {url} in your browser", file=sys.stderr)

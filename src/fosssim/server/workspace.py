@@ -1,0 +1,86 @@
+"""The folder of scenes ``fosssim serve FOLDER`` works on: listing, reading, atomic saving.
+
+Scene names are paths relative to the folder, with ``/`` between parts
+(``springs/two.xml``). A name that is absolute, climbs out with ``..``, names
+a hidden file, or resolves (through a link) outside the folder is refused, so
+no request can read or write anything else on the machine.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from fosssim.io import load_scene, save_scene
+from fosssim.scene import Problem, Scene, SceneError
+
+__all__ = ["Workspace", "WorkspaceError", "SCENE_SUFFIXES"]
+
+SCENE_SUFFIXES = (".xml", ".json")
+_MAX_LISTED = 5000
+_SKIP_DIRS = {"node_modules", "__pycache__"}
+
+
+class WorkspaceError(ValueError):
+    """A request about the workspace that cannot be met; ``status`` is the HTTP status."""
+
+    def __init__(self, message: str, status: int = 400):
+        super().__init__(message)
+        self.status = status
+
+
+class Workspace:
+    def __init__(self, root: str | Path):
+        root = Path(root)
+        if not root.is_dir():
+            raise WorkspaceError(f"no such folder: {root}", 404)
+        self.root = root.resolve()
+
+    def names(self) -> list[str]:
+        """The scene files under the folder (hidden ones left out), sorted."""
+        out: list[str] = []
+        for dirpath, dirnames, filenames in os.walk(self.root):
+            dirnames[:] = sorted(d for d in dirnames
+                                 if not d.startswith(".") and d not in _SKIP_DIRS)
+            rel = Path(dirpath).relative_to(self.root)
+            for f in sorted(filenames):
+                if not f.startswith(".") and f.lower().endswith(SCENE_SUFFIXES):
+                    out.append((rel / f).as_posix())
+                    if len(out) >= _MAX_LISTED:
+                        return out
+        return out
+
+    def path(self, name: str) -> Path:
+        """The file called ``name``; WorkspaceError if the name is not a safe scene name."""
+        if not name or "\\" in name or "\0" in name or name.startswith("/"):
+            raise WorkspaceError(f"'{name}' is not a scene name: expected a relative path "
+                                 "like 'folder/scene.xml'")
+        parts = name.split("/")
+        if any(p in ("", ".", "..") or p.startswith(".") for p in parts):
+            raise WorkspaceError(f"'{name}' is not a scene name: no empty, '.', '..' or hidden "
+                                 "parts are allowed")
+        if not name.lower().endswith(SCENE_SUFFIXES):
+            raise WorkspaceError(f"'{name}' is not a scene name: it must end in .xml or .json")
+        p = self.root.joinpath(*parts)
+        resolved = p.resolve()
+        if self.root not in resolved.parents:
+            raise WorkspaceError(f"'{name}' is outside the workspace folder")
+        return p
+
+    def load(self, name: str) -> Scene:
+        p = self.path(name)
+        if not p.is_file():
+            raise WorkspaceError(f"no scene '{name}' in the workspace", 404)
+        return load_scene(p)
+
+    def save(self, name: str, scene: Scene) -> None:
+        """Write ``scene`` to ``name`` (format by its suffix) via a temporary file and rename."""
+        p = self.path(name)
+        if not p.parent.is_dir():
+            raise WorkspaceError(f"cannot save '{name}': the folder '{p.parent.relative_to(self.root)}' "
+                                 "does not exist in the workspace", 404)
+        try:
+            save_scene(scene, p)
+        except OSError as exc:
+            raise SceneError(Problem("scene", None, None,
+                                     f"cannot write '{name}': {exc.strerror or exc}")) from None
