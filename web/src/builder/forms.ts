@@ -1,0 +1,240 @@
+/**
+ * The scene builder's forms: simulation settings, particles, edges,
+ * halfplanes and forces. The force forms are generated from the server's
+ * force descriptions (`/api/info`), so a new force type needs no change here.
+ * Every input is validated as typed; its message appears under it.
+ */
+
+import { h } from "../dom";
+import type { ForceSpec, InfoResponse, ParamInfo } from "../protocol";
+import type { SceneEditor } from "./model";
+
+const PAGE = 50;
+
+const PARTICLE_COLUMNS: [string, string, string][] = [
+  ["px", "x", "position x"],
+  ["py", "y", "position y"],
+  ["vx", "vx", "velocity x"],
+  ["vy", "vy", "velocity y"],
+  ["m", "m", "mass (> 0)"],
+  ["radius", "r", "radius (>= 0)"],
+];
+
+export class BuilderForms {
+  private particlePage = 0;
+  private open = new Set<string>(["simulation", "particles", "edges", "forces"]);
+
+  constructor(
+    private readonly root: HTMLElement,
+    private readonly editor: SceneEditor,
+    private readonly info: () => InfoResponse | null,
+  ) {
+    root.addEventListener("input", (e) => this.onInput(e));
+    root.addEventListener("change", (e) => this.onInput(e));
+  }
+
+  private onInput(e: Event): void {
+    const target = e.target as HTMLInputElement | HTMLSelectElement;
+    const path = target.dataset.path;
+    if (!path) return;
+    if (target instanceof HTMLSelectElement) {
+      if (e.type === "change") this.editor.setChoice(path as "integrator.type" | "collision.type", target.value);
+      return;
+    }
+    if (target.type === "checkbox") {
+      if (e.type === "change") this.editor.setField(path, target.checked ? "true" : "false");
+      return;
+    }
+    if (e.type === "input") this.editor.setField(path, target.value);
+  }
+
+  /** Show each field's message (or none) without rebuilding the forms (keeps focus and caret). */
+  refreshErrors(): void {
+    for (const input of this.root.querySelectorAll<HTMLInputElement>("input[data-path]")) {
+      const msg = this.editor.message(input.dataset.path!);
+      input.classList.toggle("invalid", msg !== null);
+      input.setAttribute("aria-invalid", String(msg !== null));
+      const slot = input.parentElement?.querySelector<HTMLElement>(".field-msg");
+      if (slot) slot.textContent = msg ?? "";
+    }
+    const count = this.editor.errors.size + this.editor.crossErrors.size;
+    const status = this.root.querySelector<HTMLElement>(".builder-status");
+    if (status) {
+      status.textContent = count === 0 ? "Scene is valid: edits play at once." : `${count} field${count > 1 ? "s need" : " needs"} fixing; the last valid scene keeps playing.`;
+      status.classList.toggle("bad", count > 0);
+    }
+  }
+
+  render(): void {
+    const scroll = this.root.scrollTop;
+    this.root.replaceChildren(
+      h("div", { class: "builder-status", role: "status" }),
+      this.section("simulation", "Simulation", this.simulation()),
+      this.section("particles", `Particles (${this.editor.scene.particles.length})`, this.particles()),
+      this.section("edges", `Edges (${this.editor.scene.edges.length})`, this.edges()),
+      this.section("halfplanes", `Halfplanes (${this.editor.scene.halfplanes.length})`, this.halfplanes()),
+      this.section("forces", `Forces (${this.editor.scene.forces.length})`, this.forces()),
+    );
+    this.root.scrollTop = scroll;
+    this.refreshErrors();
+  }
+
+  private section(id: string, title: string, body: HTMLElement): HTMLElement {
+    const details = h("details", { class: "section", "data-section": id, open: this.open.has(id) }, h("summary", {}, title), body);
+    details.addEventListener("toggle", () => {
+      if (details.open) this.open.add(id);
+      else this.open.delete(id);
+    });
+    return details;
+  }
+
+  private input(path: string, label: string, title = label, type = "text"): HTMLElement {
+    const value = this.editor.text(path);
+    const attrs: Record<string, string | boolean> = { "data-path": path, "aria-label": `${label} (${path})`, title, type, inputmode: "decimal", spellcheck: "false", autocomplete: "off" };
+    if (type === "checkbox") {
+      attrs.checked = value === "true";
+      delete attrs.inputmode;
+    } else {
+      attrs.value = value;
+    }
+    return h("span", { class: "field" }, h("input", attrs), h("span", { class: "field-msg", role: "alert" }));
+  }
+
+  private labelled(label: string, field: HTMLElement): HTMLElement {
+    return h("label", { class: "row" }, h("span", { class: "label" }, label), field);
+  }
+
+  private select(path: "integrator.type" | "collision.type", options: string[], value: string, label: string): HTMLElement {
+    return h("select", { "data-path": path, "aria-label": label }, ...options.map((o) => h("option", { value: o, selected: o === value }, o)));
+  }
+
+  private simulation(): HTMLElement {
+    const s = this.editor.scene;
+    const info = this.info();
+    const integrators = info?.integrators ?? [s.integrator.type];
+    const collisions = info?.collision_types ?? ["none"];
+    return h(
+      "div",
+      { class: "grid2" },
+      this.labelled("Integrator", this.select("integrator.type", integrators.includes(s.integrator.type) ? integrators : [s.integrator.type, ...integrators], s.integrator.type, "integrator")),
+      this.labelled("Time step dt", this.input("integrator.dt", "dt", "time step in seconds (> 0)")),
+      this.labelled("Duration", this.input("duration", "duration", "seconds of simulation (>= 0)")),
+      this.labelled("Collisions", this.select("collision.type", collisions, s.collision?.type ?? "none", "collision handling")),
+    );
+  }
+
+  private deleteButton(label: string, action: () => void): HTMLElement {
+    return h("button", { class: "icon danger", title: label, "aria-label": label, onclick: action }, "×");
+  }
+
+  private particles(): HTMLElement {
+    const ps = this.editor.scene.particles;
+    const pages = Math.max(1, Math.ceil(ps.length / PAGE));
+    this.particlePage = Math.min(this.particlePage, pages - 1);
+    const start = this.particlePage * PAGE;
+    const rows = ps.slice(start, start + PAGE).map((_, k) => {
+      const i = start + k;
+      return h(
+        "tr",
+        { "data-particle": i },
+        h("td", { class: "index" }, String(i)),
+        ...PARTICLE_COLUMNS.map(([name, label, title]) => h("td", {}, this.input(`particles.${i}.${name}`, `particle ${i} ${label}`, title))),
+        h("td", { class: "check" }, this.input(`particles.${i}.fixed`, `particle ${i} fixed`, "fixed in place", "checkbox")),
+        h("td", {}, this.deleteButton(`delete particle ${i}`, () => this.editor.deleteParticle(i))),
+      );
+    });
+    const pager =
+      pages > 1
+        ? h(
+            "div",
+            { class: "pager" },
+            h("button", { disabled: this.particlePage === 0, onclick: () => { this.particlePage--; this.render(); } }, "‹ previous"),
+            ` particles ${start}–${Math.min(ps.length, start + PAGE) - 1} of ${ps.length} `,
+            h("button", { disabled: this.particlePage >= pages - 1, onclick: () => { this.particlePage++; this.render(); } }, "next ›"),
+          )
+        : null;
+    return h(
+      "div",
+      {},
+      h("p", { class: "hint" }, "Or on the canvas: click empty space to add, drag a particle's rim to move it, drag from its centre to set its velocity, or onto another particle to join them with a spring."),
+      ps.length
+        ? h("table", { class: "table" }, h("thead", {}, h("tr", {}, h("th", {}, "#"), ...PARTICLE_COLUMNS.map(([, l, t]) => h("th", { title: t }, l)), h("th", { title: "fixed in place" }, "fixed"), h("th", {}))), h("tbody", {}, ...rows))
+        : null,
+      pager,
+      h("button", { class: "add", "data-action": "add-particle", onclick: () => { this.particlePage = Math.floor(ps.length / PAGE); this.editor.addParticle(); } }, "+ Add particle"),
+    );
+  }
+
+  private edges(): HTMLElement {
+    const es = this.editor.scene.edges;
+    const shown = es.slice(0, 200);
+    return h(
+      "div",
+      {},
+      shown.length
+        ? h(
+            "table",
+            { class: "table" },
+            h("thead", {}, h("tr", {}, h("th", {}, "#"), h("th", { title: "first particle" }, "i"), h("th", { title: "second particle" }, "j"), h("th", { title: "radius (>= 0)" }, "r"), h("th", {}))),
+            h(
+              "tbody",
+              {},
+              ...shown.map((_, k) =>
+                h("tr", {}, h("td", { class: "index" }, String(k)), h("td", {}, this.input(`edges.${k}.i`, `edge ${k} i`, "first particle")), h("td", {}, this.input(`edges.${k}.j`, `edge ${k} j`, "second particle")), h("td", {}, this.input(`edges.${k}.radius`, `edge ${k} radius`, "radius (>= 0)")), h("td", {}, this.deleteButton(`delete edge ${k}`, () => this.editor.deleteEdge(k)))),
+              ),
+            ),
+          )
+        : null,
+      es.length > shown.length ? h("p", { class: "hint" }, `showing the first ${shown.length} of ${es.length} edges`) : null,
+      h("button", { class: "add", "data-action": "add-edge", onclick: () => this.editor.addEdge(0, Math.min(1, Math.max(0, this.editor.scene.particles.length - 1))) }, "+ Add edge"),
+    );
+  }
+
+  private halfplanes(): HTMLElement {
+    const hs = this.editor.scene.halfplanes;
+    return h(
+      "div",
+      {},
+      h("p", { class: "hint" }, "A wall through (px, py); the normal (nx, ny) points out of the solid side."),
+      hs.length
+        ? h(
+            "table",
+            { class: "table" },
+            h("thead", {}, h("tr", {}, h("th", {}, "#"), ...["px", "py", "nx", "ny"].map((n) => h("th", {}, n)), h("th", {}))),
+            h("tbody", {}, ...hs.map((_, k) => h("tr", {}, h("td", { class: "index" }, String(k)), ...["px", "py", "nx", "ny"].map((n) => h("td", {}, this.input(`halfplanes.${k}.${n}`, `halfplane ${k} ${n}`))), h("td", {}, this.deleteButton(`delete halfplane ${k}`, () => this.editor.deleteHalfplane(k)))))),
+          )
+        : null,
+      h("button", { class: "add", "data-action": "add-halfplane", onclick: () => this.editor.addHalfplane() }, "+ Add halfplane"),
+    );
+  }
+
+  private forces(): HTMLElement {
+    const types = this.info()?.forces ?? [];
+    const picker = h("select", { "aria-label": "force type to add", "data-role": "force-type" }, ...types.map((t) => h("option", { value: t.type, title: t.description }, t.type)));
+    const shown = this.editor.scene.forces.slice(0, 100);
+    return h(
+      "div",
+      {},
+      ...shown.map((f, k) => this.forceCard(f, k)),
+      this.editor.scene.forces.length > shown.length ? h("p", { class: "hint" }, `showing the first ${shown.length} of ${this.editor.scene.forces.length} forces`) : null,
+      h("div", { class: "add-force" }, picker, h("button", { class: "add", "data-action": "add-force", onclick: () => picker.value && this.editor.addForce(picker.value) }, "+ Add force")),
+    );
+  }
+
+  private forceCard(f: ForceSpec, k: number): HTMLElement {
+    const type = this.editor.forceType(f.type);
+    const params: ParamInfo[] = type?.params ?? [];
+    return h(
+      "div",
+      { class: "force", "data-force": k },
+      h("div", { class: "force-head" }, h("strong", {}, `${k}: ${f.type}`), h("span", { class: "hint" }, type?.description ?? "(a force this server does not know)"), this.deleteButton(`delete force ${k}`, () => this.editor.deleteForce(k))),
+      h(
+        "div",
+        { class: "grid2" },
+        ...params.map((p) =>
+          this.labelled(p.name, this.input(`forces.${k}.${p.name}`, `force ${k} ${p.name}`, `${p.doc}${p.kind === "particle" || p.kind === "edge" ? ` (${p.kind} index)` : ""}${p.required ? "" : `, default ${p.default}`}`, p.kind === "bool" ? "checkbox" : "text")),
+        ),
+      ),
+    );
+  }
+}

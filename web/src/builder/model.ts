@@ -1,0 +1,345 @@
+/**
+ * The scene being edited: the last values typed into each field, which of
+ * them are wrong and why, and the edits the forms and the canvas make
+ * (add, move, delete particles; edges, springs, halfplanes, forces).
+ *
+ * A bad field never reaches the scene: the scene keeps the field's last good
+ * value, the field keeps the text and a message, and `validScene()` is null
+ * until every field is good again, so the player keeps the last valid scene.
+ */
+
+import type { ForceSpec, ForceType, Particle, Scene } from "../protocol";
+import { EDGE_FIELDS, HALFPLANE_FIELDS, PARTICLE_FIELDS, SIMULATION_FIELDS, parseField, type Counts, type FieldSpec } from "./validate";
+
+export interface FieldError {
+  text: string;
+  message: string;
+}
+
+export function emptyScene(): Scene {
+  return {
+    description: "",
+    simtype: "particle-system",
+    duration: 10,
+    integrator: { type: "symplectic-euler", dt: 0.01 },
+    maxsimfreq: 100,
+    viewport: null,
+    backgroundcolor: null,
+    particles: [],
+    edges: [],
+    halfplanes: [],
+    forces: [],
+    collision: null,
+    collisiondetection: "allpairs",
+    particlecolors: [],
+    edgecolors: [],
+    halfplanecolors: [],
+    particlepaths: [],
+    tags: [],
+  };
+}
+
+export function defaultParticle(px = 0, py = 0): Particle {
+  return { m: 1, px, py, vx: 0, vy: 0, fixed: false, radius: 0.1 };
+}
+
+type Listener = (structural: boolean) => void;
+
+export class SceneEditor {
+  scene: Scene;
+  /** Field path ("particles.3.m") -> the bad text and why. */
+  readonly errors = new Map<string, FieldError>();
+  /** Cross-field problems (edge with one particle twice, zero normal), by field path. */
+  readonly crossErrors = new Map<string, string>();
+  private readonly listeners: Listener[] = [];
+
+  constructor(
+    scene: Scene,
+    private forceTypes: ForceType[] = [],
+  ) {
+    this.scene = structuredClone(scene);
+    this.recheck();
+  }
+
+  setForceTypes(types: ForceType[]): void {
+    this.forceTypes = types;
+  }
+
+  onChange(listener: Listener): void {
+    this.listeners.push(listener);
+  }
+
+  private changed(structural: boolean): void {
+    this.recheck();
+    for (const l of this.listeners) l(structural);
+  }
+
+  get counts(): Counts {
+    return { particle: this.scene.particles.length, edge: this.scene.edges.length };
+  }
+
+  forceType(type: string): ForceType | undefined {
+    return this.forceTypes.find((f) => f.type === type);
+  }
+
+  /** The rule of the field at `path`, or null for a path the builder does not edit. */
+  specOf(path: string): FieldSpec | null {
+    if (path in SIMULATION_FIELDS) return SIMULATION_FIELDS[path]!;
+    const [list, index, name] = path.split(".");
+    if (name === undefined || index === undefined) return null;
+    if (list === "particles") return PARTICLE_FIELDS[name] ?? null;
+    if (list === "edges") return EDGE_FIELDS[name] ?? null;
+    if (list === "halfplanes") return HALFPLANE_FIELDS[name] ?? null;
+    if (list === "forces") {
+      const force = this.scene.forces[Number(index)];
+      const param = force && this.forceType(force.type)?.params.find((p) => p.name === name);
+      return param ? { kind: param.kind, rule: param.rule } : null;
+    }
+    return null;
+  }
+
+  /** The current value of a field as the form shows it: the bad text if it is bad. */
+  text(path: string): string {
+    const bad = this.errors.get(path);
+    if (bad) return bad.text;
+    const v = this.value(path);
+    return v === undefined ? "" : String(v);
+  }
+
+  value(path: string): unknown {
+    let node: unknown = this.scene;
+    for (const key of path.split(".")) {
+      if (node === null || typeof node !== "object") return undefined;
+      node = (node as Record<string, unknown>)[key];
+    }
+    return node;
+  }
+
+  /** The message shown at a field, or null when it is fine. */
+  message(path: string): string | null {
+    return this.errors.get(path)?.message ?? this.crossErrors.get(path) ?? null;
+  }
+
+  /** Type into a field: a good value goes into the scene, a bad one is kept with its message. */
+  setField(path: string, text: string): boolean {
+    const spec = this.specOf(path);
+    if (!spec) throw new Error(`no such field: ${path}`);
+    const parsed = parseField(text, spec, this.counts);
+    if (!parsed.ok) {
+      this.errors.set(path, { text, message: parsed.message });
+    } else {
+      this.errors.delete(path);
+      this.assign(path, parsed.value);
+    }
+    this.changed(false);
+    return parsed.ok;
+  }
+
+  /** Set a field that is not typed (selects): integrator type, collision type. */
+  setChoice(path: "integrator.type" | "collision.type", value: string): void {
+    if (path === "integrator.type") this.scene.integrator.type = value;
+    else if (value === "none") this.scene.collision = null;
+    else this.scene.collision = { COR: 1, k: 100, thickness: 0.01, maxiters: 10, ...(this.scene.collision ?? {}), type: value };
+    this.changed(false);
+  }
+
+  private assign(path: string, value: number | boolean): void {
+    const keys = path.split(".");
+    let node = this.scene as unknown as Record<string, unknown>;
+    for (const key of keys.slice(0, -1)) node = node[key] as Record<string, unknown>;
+    node[keys[keys.length - 1]!] = value;
+  }
+
+  get valid(): boolean {
+    return this.errors.size === 0 && this.crossErrors.size === 0;
+  }
+
+  /** A copy of the scene to simulate, or null while any field is bad. */
+  validScene(): Scene | null {
+    return this.valid ? structuredClone(this.scene) : null;
+  }
+
+  /** Replace the whole scene (opened file, gallery): forgets every bad field. */
+  replace(scene: Scene): void {
+    this.scene = structuredClone(scene);
+    this.errors.clear();
+    this.changed(true);
+  }
+
+  // --- index rules across fields --------------------------------------------------
+
+  private recheck(): void {
+    this.crossErrors.clear();
+    const counts = this.counts;
+    const index = (path: string, value: number, kind: "particle" | "edge") => {
+      if (this.errors.has(path)) return;
+      const r = parseField(String(value), { kind, rule: "any" }, counts);
+      if (!r.ok) this.crossErrors.set(path, r.message);
+    };
+    this.scene.edges.forEach((e, k) => {
+      index(`edges.${k}.i`, e.i, "particle");
+      index(`edges.${k}.j`, e.j, "particle");
+      if (e.i === e.j && !this.crossErrors.has(`edges.${k}.j`)) {
+        this.crossErrors.set(`edges.${k}.j`, `an edge needs two different particles, both ends are ${e.i}`);
+      }
+    });
+    this.scene.halfplanes.forEach((h, k) => {
+      if (h.nx === 0 && h.ny === 0) this.crossErrors.set(`halfplanes.${k}.nx`, "the normal (nx, ny) must not be zero");
+    });
+    this.scene.forces.forEach((f, k) => {
+      const type = this.forceType(f.type);
+      if (!type) return;
+      for (const p of type.params) {
+        const path = `forces.${k}.${p.name}`;
+        if (p.kind === "particle" || p.kind === "edge") index(path, Number(f[p.name]), p.kind);
+        if (p.required && f[p.name] === undefined && !this.errors.has(path)) this.crossErrors.set(path, "required: enter a number");
+      }
+    });
+  }
+
+  // --- structural edits -----------------------------------------------------------
+
+  /** Errors of a list are forgotten when its indices shift: the form shows the scene's values again. */
+  private forgetErrors(prefix: string): void {
+    for (const key of [...this.errors.keys()]) if (key.startsWith(prefix)) this.errors.delete(key);
+  }
+
+  addParticle(p: Particle = defaultParticle()): number {
+    this.scene.particles.push({ ...p });
+    this.changed(true);
+    return this.scene.particles.length - 1;
+  }
+
+  moveParticle(i: number, px: number, py: number): void {
+    const p = this.scene.particles[i];
+    if (!p) return;
+    p.px = px;
+    p.py = py;
+    this.errors.delete(`particles.${i}.px`);
+    this.errors.delete(`particles.${i}.py`);
+    this.changed(false);
+  }
+
+  setVelocity(i: number, vx: number, vy: number): void {
+    const p = this.scene.particles[i];
+    if (!p) return;
+    p.vx = vx;
+    p.vy = vy;
+    this.errors.delete(`particles.${i}.vx`);
+    this.errors.delete(`particles.${i}.vy`);
+    this.changed(false);
+  }
+
+  /**
+   * Delete particle i: edges and forces that name it go too, and every later
+   * index (in edges, forces, colours, paths) moves down by one.
+   */
+  deleteParticle(i: number): void {
+    const s = this.scene;
+    if (i < 0 || i >= s.particles.length) return;
+    s.particles.splice(i, 1);
+    const goneEdges: number[] = [];
+    s.edges.forEach((e, k) => {
+      if (e.i === i || e.j === i) goneEdges.push(k);
+    });
+    for (const k of goneEdges.reverse()) this.removeEdge(k);
+    s.edges.forEach((e) => {
+      if (e.i > i) e.i--;
+      if (e.j > i) e.j--;
+    });
+    s.forces = s.forces.filter((f) => !this.names(f, "particle", i));
+    s.forces.forEach((f) => this.shift(f, "particle", i));
+    const shiftList = <T extends { i: number }>(list: T[]) => list.filter((c) => c.i !== i).map((c) => (c.i > i ? { ...c, i: c.i - 1 } : c));
+    s.particlecolors = shiftList(s.particlecolors);
+    s.particlepaths = shiftList(s.particlepaths);
+    this.forgetErrors("particles.");
+    this.forgetErrors("edges.");
+    this.forgetErrors("forces.");
+    this.changed(true);
+  }
+
+  addEdge(i: number, j: number, radius = 0.015): number {
+    this.scene.edges.push({ i, j, radius });
+    this.changed(true);
+    return this.scene.edges.length - 1;
+  }
+
+  deleteEdge(k: number): void {
+    if (k < 0 || k >= this.scene.edges.length) return;
+    this.removeEdge(k);
+    this.forgetErrors("edges.");
+    this.forgetErrors("forces.");
+    this.changed(true);
+  }
+
+  /** Remove edge k, the forces acting along it and its colour; later edge indices move down. */
+  private removeEdge(k: number): void {
+    const s = this.scene;
+    s.edges.splice(k, 1);
+    s.forces = s.forces.filter((f) => !this.names(f, "edge", k));
+    s.forces.forEach((f) => this.shift(f, "edge", k));
+    s.edgecolors = s.edgecolors.filter((c) => c.i !== k).map((c) => (c.i > k ? { ...c, i: c.i - 1 } : c));
+  }
+
+  /** Whether force f has a parameter of `kind` equal to `index`. */
+  private names(f: ForceSpec, kind: "particle" | "edge", index: number): boolean {
+    const type = this.forceType(f.type);
+    return !!type?.params.some((p) => p.kind === kind && Number(f[p.name]) === index);
+  }
+
+  private shift(f: ForceSpec, kind: "particle" | "edge", removed: number): void {
+    const type = this.forceType(f.type);
+    for (const p of type?.params ?? []) {
+      if (p.kind === kind && typeof f[p.name] === "number" && (f[p.name] as number) > removed) f[p.name] = (f[p.name] as number) - 1;
+    }
+  }
+
+  /** Add a spring between particles i and j at rest at their current distance (k = 1, b = 0). */
+  addSpring(i: number, j: number, k = 1): number {
+    const a = this.scene.particles[i]!;
+    const b = this.scene.particles[j]!;
+    const edge = this.addEdge(i, j);
+    const l0 = Math.hypot(b.px - a.px, b.py - a.py);
+    return this.addForce("springforce", { edge, k, l0: Number(l0.toPrecision(6)), b: 0 });
+  }
+
+  addHalfplane(px = 0, py = 0, nx = 0, ny = 1): number {
+    this.scene.halfplanes.push({ px, py, nx, ny });
+    this.changed(true);
+    return this.scene.halfplanes.length - 1;
+  }
+
+  deleteHalfplane(k: number): void {
+    const s = this.scene;
+    if (k < 0 || k >= s.halfplanes.length) return;
+    s.halfplanes.splice(k, 1);
+    s.halfplanecolors = s.halfplanecolors.filter((c) => c.i !== k).map((c) => (c.i > k ? { ...c, i: c.i - 1 } : c));
+    this.forgetErrors("halfplanes.");
+    this.changed(true);
+  }
+
+  /**
+   * Add a force of `type` with its declared defaults; a required parameter
+   * without a value starts at 0 (indices) or is left for the user to fill in.
+   */
+  addForce(type: string, values: Record<string, number | boolean> = {}): number {
+    const desc = this.forceType(type);
+    const force: ForceSpec = { type };
+    for (const p of desc?.params ?? []) {
+      if (p.name in values) force[p.name] = values[p.name];
+      else if (p.default !== null) force[p.name] = p.default;
+      else force[p.name] = p.kind === "bool" ? false : 0;
+    }
+    for (const [k, v] of Object.entries(values)) if (!(k in force)) force[k] = v;
+    this.scene.forces.push(force);
+    this.changed(true);
+    return this.scene.forces.length - 1;
+  }
+
+  deleteForce(k: number): void {
+    if (k < 0 || k >= this.scene.forces.length) return;
+    this.scene.forces.splice(k, 1);
+    this.forgetErrors("forces.");
+    this.changed(true);
+  }
+}

@@ -1,0 +1,130 @@
+/**
+ * The WebSocket to the server: JSON messages both ways, binary frames from the
+ * server, and reconnection with back-off when the connection drops.
+ *
+ * The connection knows nothing of scenes or drawing; `main.ts` resends the
+ * scene being edited after a reconnect (`onOpen`).
+ */
+
+import {
+  FRAME_HEADER_BYTES,
+  FRAME_KIND_POSITIONS,
+  FRAME_OFFSETS,
+  WS_PATH,
+  type ClientMessage,
+  type ServerMessage,
+} from "./protocol";
+
+/** One decoded binary frame. `xy` views the message's bytes (float32, length 2N). */
+export interface Frame {
+  step: number;
+  t: number;
+  kinetic: number;
+  potential: number;
+  momentumX: number;
+  momentumY: number;
+  xy: Float32Array;
+}
+
+/**
+ * Decode a binary frame of `n` particles. Bytes after the positions are
+ * ignored (a later protocol version may append velocities and impulses).
+ * Throws with a clear message on a frame of the wrong kind or size.
+ */
+export function decodeFrame(buffer: ArrayBuffer, n: number): Frame {
+  const need = FRAME_HEADER_BYTES + 8 * n;
+  if (buffer.byteLength < need) {
+    throw new Error(`frame too short: ${buffer.byteLength} bytes, expected at least ${need} for ${n} particles`);
+  }
+  const view = new DataView(buffer);
+  const kind = view.getUint32(FRAME_OFFSETS.kind, true);
+  if (kind !== FRAME_KIND_POSITIONS) throw new Error(`unknown frame kind ${kind}`);
+  // float32 needs 4-byte alignment; the header is 48 bytes so a fresh buffer aligns.
+  const xy = new Float32Array(buffer, FRAME_OFFSETS.positions, 2 * n);
+  return {
+    step: view.getUint32(FRAME_OFFSETS.step, true),
+    t: view.getFloat64(FRAME_OFFSETS.t, true),
+    kinetic: view.getFloat64(FRAME_OFFSETS.kinetic, true),
+    potential: view.getFloat64(FRAME_OFFSETS.potential, true),
+    momentumX: view.getFloat64(FRAME_OFFSETS.momentum_x, true),
+    momentumY: view.getFloat64(FRAME_OFFSETS.momentum_y, true),
+    xy,
+  };
+}
+
+export interface ConnectionHandlers {
+  onOpen(): void;
+  onClose(): void;
+  onMessage(message: ServerMessage): void;
+  onBinary(buffer: ArrayBuffer): void;
+}
+
+/** Delay before reconnect attempt `attempt` (0-based): 0.25 s doubling to 5 s. */
+export function reconnectDelay(attempt: number): number {
+  return Math.min(5000, 250 * 2 ** attempt);
+}
+
+export function wsUrl(location: Location): string {
+  const scheme = location.protocol === "https:" ? "wss:" : "ws:";
+  return `${scheme}//${location.host}${WS_PATH}`;
+}
+
+export class Connection {
+  private socket: WebSocket | null = null;
+  private attempt = 0;
+  private timer: ReturnType<typeof setTimeout> | null = null;
+  private closedByPage = false;
+
+  constructor(
+    private readonly url: string,
+    private readonly handlers: ConnectionHandlers,
+  ) {}
+
+  get open(): boolean {
+    return this.socket !== null && this.socket.readyState === WebSocket.OPEN;
+  }
+
+  connect(): void {
+    this.closedByPage = false;
+    const socket = new WebSocket(this.url);
+    socket.binaryType = "arraybuffer";
+    socket.onopen = () => {
+      this.attempt = 0;
+      this.handlers.onOpen();
+    };
+    socket.onmessage = (event: MessageEvent) => {
+      if (typeof event.data === "string") {
+        this.handlers.onMessage(JSON.parse(event.data) as ServerMessage);
+      } else {
+        this.handlers.onBinary(event.data as ArrayBuffer);
+      }
+    };
+    socket.onclose = () => {
+      this.socket = null;
+      this.handlers.onClose();
+      if (!this.closedByPage) this.scheduleReconnect();
+    };
+    this.socket = socket;
+  }
+
+  /** Send a message; dropped (returns false) while disconnected: the page resends its state on open. */
+  send(message: ClientMessage): boolean {
+    if (!this.open) return false;
+    this.socket!.send(JSON.stringify(message));
+    return true;
+  }
+
+  close(): void {
+    this.closedByPage = true;
+    if (this.timer !== null) clearTimeout(this.timer);
+    this.socket?.close();
+  }
+
+  private scheduleReconnect(): void {
+    const delay = reconnectDelay(this.attempt++);
+    this.timer = setTimeout(() => {
+      this.timer = null;
+      this.connect();
+    }, delay);
+  }
+}

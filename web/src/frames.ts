@@ -1,0 +1,170 @@
+/**
+ * The store of every frame the page has received for the current scene.
+ *
+ * The player draws the frame under the playhead and the plots read the same
+ * arrays; scrubbing only moves an index into this store and never asks the
+ * server for anything. Positions of all frames live in large chunks of
+ * float32 (frame k of a chunk at [k * 2N, (k + 1) * 2N)), so a long run does
+ * not allocate one small array per frame.
+ */
+
+import type { Frame } from "./connection";
+
+/** Frames kept per chunk; a chunk holds FRAMES_PER_CHUNK * 2N float32. */
+const FRAMES_PER_CHUNK = 256;
+/** Default cap on the memory held by positions (bytes); the oldest frames go first. */
+const DEFAULT_BUDGET_BYTES = 512 * 1024 * 1024;
+
+/** A growable float64 column (time, energies, momentum). */
+class Column {
+  data = new Float64Array(1024);
+  length = 0;
+
+  push(value: number): void {
+    if (this.length === this.data.length) {
+      const grown = new Float64Array(this.data.length * 2);
+      grown.set(this.data);
+      this.data = grown;
+    }
+    this.data[this.length++] = value;
+  }
+
+  view(): Float64Array {
+    return this.data.subarray(0, this.length);
+  }
+
+  dropFirst(count: number): void {
+    this.data.copyWithin(0, count, this.length);
+    this.length -= count;
+  }
+}
+
+export class FrameStore {
+  /** Particles per frame. */
+  n = 0;
+  readonly step = new Column();
+  readonly t = new Column();
+  readonly kinetic = new Column();
+  readonly potential = new Column();
+  readonly total = new Column();
+  readonly momentumX = new Column();
+  readonly momentumY = new Column();
+  /** Frames dropped from the front to respect the memory budget. */
+  dropped = 0;
+  private chunks: Float32Array[] = [];
+  /** Index of the first kept frame within chunks[0]. */
+  private offset = 0;
+  private readonly budgetBytes: number;
+
+  constructor(budgetBytes = DEFAULT_BUDGET_BYTES) {
+    this.budgetBytes = budgetBytes;
+  }
+
+  /** Number of frames kept. */
+  get count(): number {
+    return this.step.length;
+  }
+
+  /** Forget every frame and expect frames of `n` particles. */
+  clear(n: number): void {
+    this.n = n;
+    for (const c of [this.step, this.t, this.kinetic, this.potential, this.total, this.momentumX, this.momentumY]) {
+      c.length = 0;
+    }
+    this.chunks = [];
+    this.offset = 0;
+    this.dropped = 0;
+  }
+
+  /**
+   * Append a frame. A frame whose step is not after the last one starts the
+   * run over (the server was reset), so the store never holds two histories.
+   */
+  push(frame: Frame): void {
+    const last = this.count > 0 ? this.step.data[this.count - 1]! : -1;
+    if (frame.step <= last) this.clear(this.n);
+    const size = 2 * this.n;
+    const slot = this.offset + this.count;
+    const chunkIndex = Math.floor(slot / FRAMES_PER_CHUNK);
+    if (chunkIndex === this.chunks.length) this.chunks.push(new Float32Array(FRAMES_PER_CHUNK * size));
+    const within = slot % FRAMES_PER_CHUNK;
+    this.chunks[chunkIndex]!.set(frame.xy.subarray(0, size), within * size);
+    this.step.push(frame.step);
+    this.t.push(frame.t);
+    this.kinetic.push(frame.kinetic);
+    this.potential.push(frame.potential);
+    this.total.push(frame.kinetic + frame.potential);
+    this.momentumX.push(frame.momentumX);
+    this.momentumY.push(frame.momentumY);
+    this.enforceBudget();
+  }
+
+  /** Positions (float32, length 2N) of kept frame `k` (0 = oldest kept). A view, not a copy. */
+  positions(k: number): Float32Array {
+    if (k < 0 || k >= this.count) throw new RangeError(`frame ${k} is not stored (0..${this.count - 1})`);
+    const size = 2 * this.n;
+    const slot = this.offset + k;
+    const chunk = this.chunks[Math.floor(slot / FRAMES_PER_CHUNK)]!;
+    const within = slot % FRAMES_PER_CHUNK;
+    return chunk.subarray(within * size, (within + 1) * size);
+  }
+
+  /** Simulation step of kept frame `k`. */
+  stepAt(k: number): number {
+    return this.step.data[k] ?? 0;
+  }
+
+  /** The kept frame with the largest step <= `step`, or -1 when there is none. */
+  indexAtOrBefore(step: number): number {
+    const steps = this.step.data;
+    let lo = 0;
+    let hi = this.count - 1;
+    let best = -1;
+    while (lo <= hi) {
+      const mid = (lo + hi) >> 1;
+      if (steps[mid]! <= step) {
+        best = mid;
+        lo = mid + 1;
+      } else {
+        hi = mid - 1;
+      }
+    }
+    return best;
+  }
+
+  /**
+   * The line strip of particle `particle`'s path ending at kept frame `k`:
+   * its positions in the kept frames whose step lies in (step_k - points, step_k].
+   * Returns 2K float32 (K <= points).
+   */
+  trail(k: number, particle: number, points: number): Float32Array {
+    if (k < 0 || k >= this.count || particle < 0 || particle >= this.n) return new Float32Array(0);
+    const first = Math.max(0, this.indexAtOrBefore(this.step.data[k]! - points) + 1);
+    const out = new Float32Array(2 * (k - first + 1));
+    for (let f = first; f <= k; f++) {
+      const xy = this.positions(f);
+      out[2 * (f - first)] = xy[2 * particle]!;
+      out[2 * (f - first) + 1] = xy[2 * particle + 1]!;
+    }
+    return out;
+  }
+
+  /** Bytes held by position chunks. */
+  get bytes(): number {
+    return this.chunks.reduce((sum, c) => sum + c.byteLength, 0);
+  }
+
+  private enforceBudget(): void {
+    const chunkBytes = FRAMES_PER_CHUNK * 2 * this.n * 4;
+    // Always keep at least two chunks, however large a frame is.
+    while (this.chunks.length > 2 && this.chunks.length * chunkBytes > this.budgetBytes) {
+      const drop = FRAMES_PER_CHUNK - this.offset;
+      this.chunks.shift();
+      this.offset = 0;
+      for (const c of [this.step, this.t, this.kinetic, this.potential, this.total, this.momentumX, this.momentumY]) {
+        c.dropFirst(drop);
+      }
+      this.dropped += drop;
+    }
+  }
+}

@@ -1,0 +1,491 @@
+/**
+ * The workspace page: gallery and files, the player with its controls and
+ * plots, the scene builder, and the connection that streams frames.
+ *
+ * The page owns the scene being edited (the builder's SceneEditor); the server
+ * owns the simulation of the last valid version of it. Every valid edit is
+ * sent as a `load` (debounced); frames come back into the FrameStore, which
+ * the player and the plots read.
+ */
+
+import "./style.css";
+import { CanvasTools } from "./builder/canvas";
+import { BuilderForms } from "./builder/forms";
+import { SceneEditor, emptyScene } from "./builder/model";
+import { problemPath } from "./builder/validate";
+import { Connection, decodeFrame, wsUrl } from "./connection";
+import { $, h } from "./dom";
+import { FrameStore } from "./frames";
+import { ProblemsError, describeProblem, download, exportText, formatOf, parseFile, saveToWorkspace, type Format } from "./io/files";
+import { WebmRecorder, canvasPng, recordGif } from "./io/media";
+import { Controls } from "./player/controls";
+import { drawingOf, initialPositions, type Drawing } from "./player/drawing";
+import { Playback } from "./player/playback";
+import { Renderer } from "./player/renderer";
+import { View, fitView } from "./player/view";
+import { Plots } from "./plots/plots";
+import type { InfoResponse, LoadedMessage, Scene, ScenesResponse, ServerMessage } from "./protocol";
+
+const AUTOSAVE_KEY = "fosssim.autosave";
+const LOAD_DEBOUNCE_MS = 150;
+const FRAME_TIMES_KEPT = 600;
+
+interface Autosave {
+  name: string;
+  scene: Scene;
+  savedAt: string;
+}
+
+class App {
+  info: InfoResponse | null = null;
+  readonly store = new FrameStore();
+  readonly view = new View();
+  readonly editor = new SceneEditor(emptyScene());
+  readonly connection: Connection;
+  readonly playback: Playback;
+  readonly renderer: Renderer;
+  readonly forms: BuilderForms;
+  readonly tools: CanvasTools;
+  readonly controls: Controls;
+  readonly plots: Plots;
+  /** The scene the server is simulating (from its `loaded`), and how to draw it. */
+  loaded: LoadedMessage | null = null;
+  drawing: Drawing | null = null;
+  /** The draft's positions, drawn while no frame of it has arrived. */
+  private draftPositions: Float32Array = new Float32Array(0);
+  private draftDrawing: Drawing | null = null;
+  sceneName = "untitled";
+  framesReceived = 0;
+  readonly frameTimes: number[] = [];
+  private lastRaf = 0;
+  private loadTimer: ReturnType<typeof setTimeout> | null = null;
+  private pendingLoad = false;
+  private recorder: WebmRecorder | null = null;
+  private readonly canvas = $<HTMLCanvasElement>("#view");
+  private readonly overlay = $<HTMLCanvasElement>("#overlay");
+  private readonly overlayCtx: CanvasRenderingContext2D;
+  private firstDrawn = false;
+  private fitPending = true;
+
+  constructor() {
+    this.renderer = new Renderer(this.canvas);
+    this.overlayCtx = this.overlay.getContext("2d")!;
+    this.connection = new Connection(wsUrl(location), {
+      onOpen: () => this.onOpen(),
+      onClose: () => this.setConnection(false),
+      onMessage: (m) => this.onMessage(m),
+      onBinary: (b) => this.onFrame(b),
+    });
+    this.playback = new Playback({ send: (m) => void this.connection.send(m) });
+    this.forms = new BuilderForms($("#builder"), this.editor, () => this.info);
+    this.tools = new CanvasTools(this.overlay, this.editor, {
+      view: this.view,
+      positions: () => this.shownPositions(),
+      radii: () => (this.editing() ? this.draftDrawing : this.drawing)?.radii ?? new Float32Array(0),
+      beforeEdit: () => this.rewindForEdit(),
+      redraw: () => undefined,
+      status: (text) => ($("#canvas-hint").textContent = text),
+    });
+    this.controls = new Controls(this.playback, this.store, this.view, { redraw: () => undefined, fit: () => this.fit() }, () => this.editor.scene.duration);
+    this.plots = new Plots($("#plot-energy"), $("#plot-momentum"), this.store);
+    this.editor.onChange((structural) => this.onEdit(structural));
+    this.bindMenus();
+    this.bindDrop();
+    new ResizeObserver(() => this.resize()).observe($("#stage"));
+    this.resize();
+  }
+
+  // --- start ------------------------------------------------------------------------
+
+  async start(): Promise<void> {
+    this.offerAutosave();
+    this.connection.connect();
+    try {
+      this.info = (await (await fetch("api/info")).json()) as InfoResponse;
+      this.editor.setForceTypes(this.info.forces);
+      $("#workspace").textContent = this.info.workspace ? `Workspace: ${this.info.workspace}` : "Built-in gallery";
+      ($("#save") as HTMLButtonElement).disabled = !this.info.workspace;
+      const scenes = (await (await fetch("api/scenes")).json()) as ScenesResponse;
+      const picker = $<HTMLSelectElement>("#scene-picker");
+      picker.replaceChildren(
+        h("option", { value: "" }, "— choose a scene —"),
+        ...scenes.scenes.map((s) => h("option", { value: s.name }, `${s.source === "demo" ? "Demo" : "File"}: ${s.title || s.name}`)),
+        h("option", { value: "*new" }, "New empty scene"),
+      );
+      const first = scenes.scenes[0];
+      if (first) {
+        picker.value = first.name;
+        await this.openNamed(first.name, true);
+      } else {
+        this.replaceScene(emptyScene(), "untitled", false);
+      }
+    } catch (err) {
+      this.showProblems([`Could not reach the server: ${String(err)}`]);
+    }
+  }
+
+  async openNamed(name: string, play: boolean): Promise<void> {
+    if (name === "*new") {
+      this.replaceScene(emptyScene(), "untitled", false);
+      return;
+    }
+    const response = await fetch(`api/scenes/${encodeURIComponent(name)}`);
+    const body = (await response.json()) as { scene?: Scene; problems?: ProblemsError["problems"] };
+    if (!response.ok || !body.scene) {
+      this.showProblems((body.problems ?? []).map(describeProblem), `${name} could not be opened`);
+      return;
+    }
+    this.replaceScene(body.scene, name, play);
+  }
+
+  replaceScene(scene: Scene, name: string, play: boolean): void {
+    this.sceneName = name;
+    $("#scene-name").textContent = name;
+    this.playback.playing = play;
+    this.fitPending = true;
+    this.editor.replace(scene);
+    this.sendLoad(true);
+  }
+
+  // --- connection ---------------------------------------------------------------------
+
+  private setConnection(up: boolean): void {
+    const el = $("#connection");
+    el.textContent = up ? "connected" : "reconnecting…";
+    el.classList.toggle("bad", !up);
+  }
+
+  private onOpen(): void {
+    this.setConnection(true);
+    this.controls.resendSpeed();
+    // After a reconnect the new session knows nothing: send the scene again.
+    if (this.editor.scene.particles.length > 0 || this.loaded) this.sendLoad(true);
+  }
+
+  private sendLoad(now: boolean): void {
+    if (this.loadTimer !== null) clearTimeout(this.loadTimer);
+    const go = () => {
+      this.loadTimer = null;
+      const scene = this.editor.validScene();
+      if (!scene) return;
+      this.pendingLoad = this.connection.send({ type: "load", scene });
+    };
+    if (now) go();
+    else this.loadTimer = setTimeout(go, LOAD_DEBOUNCE_MS);
+  }
+
+  private onMessage(m: ServerMessage): void {
+    switch (m.type) {
+      case "loaded":
+        this.pendingLoad = false;
+        this.loaded = m;
+        this.drawing = drawingOf(m.scene);
+        this.store.clear(m.n);
+        this.playback.loaded();
+        this.clearProblems();
+        break;
+      case "problems":
+        this.pendingLoad = false;
+        this.showProblems(m.problems.map((p) => {
+          const path = problemPath(p, this.editor.scene);
+          return describeProblem(p) + (path ? ` (field ${path})` : "");
+        }), "The server refused this scene; the last valid scene keeps playing");
+        break;
+      case "state":
+        // The server stops by itself at the end of the scene's duration; other
+        // `state`s (after load, pause) answer the page's own requests.
+        if (!m.playing && this.loaded && m.step >= this.loaded.num_steps && this.playback.following) this.playback.playing = false;
+        break;
+      case "error":
+        this.playback.playing = false;
+        this.showProblems([m.message], "The simulation stopped");
+        break;
+    }
+  }
+
+  private onFrame(buffer: ArrayBuffer): void {
+    if (!this.loaded) return;
+    this.framesReceived++;
+    try {
+      this.store.push(decodeFrame(buffer, this.loaded.n));
+    } catch (err) {
+      this.showProblems([String(err)], "A frame from the server could not be read");
+    }
+  }
+
+  // --- editing ------------------------------------------------------------------------
+
+  private onEdit(structural: boolean): void {
+    if (structural) this.forms.render();
+    else this.forms.refreshErrors();
+    this.draftDrawing = drawingOf(this.editor.scene);
+    this.draftPositions = initialPositions(this.editor.scene);
+    this.autosave();
+    if (this.editor.valid) this.sendLoad(false);
+  }
+
+  /** Whether the canvas should show the draft (an edit not yet simulated) rather than frames. */
+  private editing(): boolean {
+    return this.pendingLoad || this.loadTimer !== null || this.store.count === 0;
+  }
+
+  private rewindForEdit(): void {
+    if (this.playback.playing) this.playback.pause();
+    this.playback.playing = false;
+    this.playback.scrub(0, this.store.count);
+  }
+
+  private autosave(): void {
+    const data: Autosave = { name: this.sceneName, scene: this.editor.scene, savedAt: new Date().toISOString() };
+    try {
+      localStorage.setItem(AUTOSAVE_KEY, JSON.stringify(data));
+    } catch {
+      // Storage full or disabled: the scene is still in the page.
+    }
+  }
+
+  private offerAutosave(): void {
+    let saved: Autosave | null = null;
+    try {
+      saved = JSON.parse(localStorage.getItem(AUTOSAVE_KEY) ?? "null") as Autosave | null;
+    } catch {
+      saved = null;
+    }
+    if (!saved?.scene) return;
+    const banner = $("#restore");
+    $("#restore-text").textContent = `Restore "${saved.name}" as you last edited it (${new Date(saved.savedAt).toLocaleString()})?`;
+    banner.hidden = false;
+    $("#restore-yes").onclick = () => {
+      banner.hidden = true;
+      this.replaceScene(saved!.scene, saved!.name, false);
+    };
+    $("#restore-no").onclick = () => (banner.hidden = true);
+  }
+
+  // --- problems -----------------------------------------------------------------------
+
+  showProblems(lines: string[], title = "Problem"): void {
+    const box = $("#problems");
+    box.hidden = false;
+    box.replaceChildren(h("strong", {}, title), h("ul", {}, ...lines.map((l) => h("li", {}, l))), h("button", { class: "icon", "aria-label": "dismiss", onclick: () => (box.hidden = true) }, "×"));
+  }
+
+  clearProblems(): void {
+    $("#problems").hidden = true;
+  }
+
+  // --- menus, files, export -----------------------------------------------------------
+
+  private bindMenus(): void {
+    $<HTMLSelectElement>("#scene-picker").addEventListener("change", (e) => {
+      const name = (e.target as HTMLSelectElement).value;
+      if (name) void this.openNamed(name, true);
+    });
+    const fileInput = $<HTMLInputElement>("#file-input");
+    $("#open").addEventListener("click", () => fileInput.click());
+    fileInput.addEventListener("change", () => {
+      const file = fileInput.files?.[0];
+      if (file) void this.importFile(file);
+      fileInput.value = "";
+    });
+    $("#save").addEventListener("click", () => void this.save());
+    $("#save-xml").addEventListener("click", () => void this.exportScene("xml"));
+    $("#save-json").addEventListener("click", () => void this.exportScene("json"));
+    $("#export-png").addEventListener("click", () => void this.exportPng());
+    $("#export-gif").addEventListener("click", () => void this.exportGif());
+    $("#export-webm").addEventListener("click", () => void this.toggleWebm());
+    $("#code-toggle").addEventListener("click", () => $("#code-panel").classList.toggle("open"));
+  }
+
+  private bindDrop(): void {
+    const zone = document.body;
+    zone.addEventListener("dragover", (e) => {
+      e.preventDefault();
+      zone.classList.add("dropping");
+    });
+    zone.addEventListener("dragleave", () => zone.classList.remove("dropping"));
+    zone.addEventListener("drop", (e) => {
+      e.preventDefault();
+      zone.classList.remove("dropping");
+      const file = e.dataTransfer?.files[0];
+      if (file) void this.importFile(file);
+    });
+  }
+
+  async importFile(file: File): Promise<void> {
+    try {
+      const scene = await parseFile(file);
+      this.replaceScene(scene, file.name, true);
+    } catch (err) {
+      if (err instanceof ProblemsError) this.showProblems(err.problems.map(describeProblem), `${file.name} could not be opened`);
+      else this.showProblems([String(err)], `${file.name} could not be opened`);
+    }
+  }
+
+  private baseName(): string {
+    return this.sceneName.replace(/\.(xml|json)$/i, "") || "scene";
+  }
+
+  private async exportScene(format: Format): Promise<void> {
+    try {
+      const text = await exportText(this.editor.scene, format);
+      download(new Blob([text], { type: format === "xml" ? "application/xml" : "application/json" }), `${this.baseName()}.${format}`);
+    } catch (err) {
+      this.showProblems(err instanceof ProblemsError ? err.problems.map(describeProblem) : [String(err)], "Could not export the scene");
+    }
+  }
+
+  private async save(): Promise<void> {
+    const isFile = formatOf(this.sceneName) !== null;
+    const name = isFile ? this.sceneName : prompt("Save in the workspace as (name.xml or name.json):", `${this.baseName()}.json`);
+    if (!name) return;
+    const format = formatOf(name) ?? "json";
+    try {
+      const saved = await saveToWorkspace(name, this.editor.scene, format);
+      this.sceneName = saved;
+      $("#scene-name").textContent = saved;
+      $("#canvas-hint").textContent = `Saved ${saved}.`;
+    } catch (err) {
+      this.showProblems(err instanceof ProblemsError ? err.problems.map(describeProblem) : [String(err)], "Not saved");
+    }
+  }
+
+  private async exportPng(): Promise<void> {
+    this.draw();
+    download(await canvasPng(this.canvas), `${this.baseName()}.png`);
+  }
+
+  private async exportGif(): Promise<void> {
+    const button = $<HTMLButtonElement>("#export-gif");
+    if (this.store.count === 0) return;
+    button.disabled = true;
+    const shown = this.playback.index;
+    try {
+      const blob = await recordGif(this.canvas, this.store.count, (k) => this.drawFrame(k), {
+        onProgress: (done, total) => (button.textContent = `GIF ${Math.round((100 * done) / total)}%`),
+      });
+      download(blob, `${this.baseName()}.gif`);
+    } finally {
+      button.textContent = "GIF";
+      button.disabled = false;
+      this.drawFrame(shown);
+    }
+  }
+
+  private async toggleWebm(): Promise<void> {
+    const button = $("#export-webm");
+    if (this.recorder) {
+      const blob = await this.recorder.stop();
+      this.recorder = null;
+      button.textContent = "● WebM";
+      button.classList.remove("recording");
+      download(blob, `${this.baseName()}.webm`);
+      return;
+    }
+    try {
+      this.recorder = new WebmRecorder(this.canvas);
+      button.textContent = "■ Stop recording";
+      button.classList.add("recording");
+      if (!this.playback.playing) this.playback.play(this.store.count);
+    } catch (err) {
+      this.showProblems([String(err)], "Cannot record");
+    }
+  }
+
+  // --- drawing ------------------------------------------------------------------------
+
+  private resize(): void {
+    const stage = $("#stage");
+    const w = stage.clientWidth;
+    const hgt = stage.clientHeight;
+    const dpr = window.devicePixelRatio || 1;
+    this.view.resize(w, hgt);
+    this.renderer.resize(w, hgt, dpr);
+    this.overlay.width = Math.round(w * dpr);
+    this.overlay.height = Math.round(hgt * dpr);
+    this.overlayCtx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    this.plots.resize($("#plots").clientWidth / 2 - 16);
+  }
+
+  fit(): void {
+    this.view.set(fitView(this.editor.scene.viewport, this.shownPositions(), this.editor.scene.particles));
+  }
+
+  /** The positions drawn now: the draft's while an edit is on its way, else the playhead's frame. */
+  shownPositions(): Float32Array {
+    if (this.editing()) return this.draftPositions;
+    return this.store.positions(Math.min(this.playback.index, this.store.count - 1));
+  }
+
+  private drawFrame(k: number): void {
+    if (!this.drawing || k >= this.store.count) return;
+    const paths = this.drawing.paths.map((p) => this.store.trail(k, p.particle, p.points));
+    this.renderer.draw(this.store.positions(k), this.view, paths);
+  }
+
+  draw(): void {
+    const editing = this.editing();
+    const drawing = editing ? this.draftDrawing : this.drawing;
+    if (drawing && drawing !== this.uploaded) {
+      this.renderer.setDrawing(drawing);
+      this.uploaded = drawing;
+    }
+    if (editing) {
+      if (drawing) this.renderer.draw(this.draftPositions, this.view, []);
+    } else {
+      this.drawFrame(this.playback.index);
+    }
+    const ctx = this.overlayCtx;
+    ctx.clearRect(0, 0, this.view.width, this.view.height);
+    this.tools.drawOverlay(ctx);
+    this.firstDrawn = true;
+  }
+
+  /** The Drawing whose arrays are on the GPU now. */
+  private uploaded: Drawing | null = null;
+
+  /** The animation loop: playhead, drawing, controls, plots; records frame intervals. */
+  loop = (now: number): void => {
+    if (this.lastRaf > 0) {
+      this.frameTimes.push(now - this.lastRaf);
+      if (this.frameTimes.length > FRAME_TIMES_KEPT) this.frameTimes.splice(0, this.frameTimes.length - FRAME_TIMES_KEPT);
+    }
+    this.lastRaf = now;
+    this.playback.tick(this.store);
+    if (this.fitPending && (this.store.count > 0 || this.editor.scene.particles.length === 0)) {
+      this.fitPending = false;
+      this.fit();
+    }
+    this.draw();
+    this.controls.update();
+    this.plots.update(now, this.playback.index);
+    requestAnimationFrame(this.loop);
+  };
+
+  /** What tests and benchmarks read (and the name agreed in the project notes). */
+  expose(): void {
+    const app = this;
+    (window as unknown as { __fosssim: unknown }).__fosssim = {
+      get frameTimes() { return app.frameTimes; },
+      get framesReceived() { return app.framesReceived; },
+      get frames() { return app.store.count; },
+      get playhead() { return app.playback.index; },
+      get playing() { return app.playback.playing; },
+      get step() { return app.store.count ? app.store.stepAt(app.playback.index) : null; },
+      get t() { return app.store.count ? app.store.t.data[app.playback.index] : null; },
+      get ready() { return app.firstDrawn && app.store.count > 0 && !app.editing(); },
+      get scene() { return app.editor.scene; },
+      get valid() { return app.editor.valid; },
+      get view() { return { cx: app.view.cx, cy: app.view.cy, half: app.view.half, width: app.view.width, height: app.view.height }; },
+      positions: () => Array.from(app.shownPositions()),
+      worldToScreen: (x: number, y: number) => app.view.worldToScreen(x, y),
+      loadScene: (scene: Scene, play = true) => app.replaceScene(scene, "benchmark", play),
+      fit: () => app.fit(),
+    };
+  }
+}
+
+const app = new App();
+app.expose();
+requestAnimationFrame(app.loop);
+void app.start();

@@ -1,0 +1,123 @@
+/**
+ * The player's controls: buttons, speed, timeline, time read-out, and the
+ * keyboard (space play/pause, s step, r reset, arrows pan, +/- zoom, f fit).
+ */
+
+import { $ } from "../dom";
+import type { FrameStore } from "../frames";
+import { SPEEDS, type Playback } from "./playback";
+import type { View } from "./view";
+
+export interface ControlsHost {
+  redraw(): void;
+  fit(): void;
+}
+
+export class Controls {
+  private readonly playButton = $<HTMLButtonElement>("#play");
+  private readonly timeline = $<HTMLInputElement>("#timeline");
+  private readonly readout = $<HTMLElement>("#readout");
+  private readonly speed = $<HTMLInputElement>("#speed");
+  private readonly speedLabel = $<HTMLElement>("#speed-label");
+
+  constructor(
+    private readonly playback: Playback,
+    private readonly store: FrameStore,
+    private readonly view: View,
+    private readonly host: ControlsHost,
+    private readonly duration: () => number,
+  ) {
+    this.playButton.addEventListener("click", () => this.playback.toggle(this.store.count));
+    $("#step").addEventListener("click", () => this.playback.step(this.store.count));
+    $("#reset").addEventListener("click", () => this.playback.reset());
+    $("#fit").addEventListener("click", () => this.host.fit());
+    this.timeline.addEventListener("input", () => {
+      this.playback.scrub(Number(this.timeline.value), this.store.count);
+      this.host.redraw();
+    });
+    this.speed.max = String(SPEEDS.length - 1);
+    this.speed.value = String(SPEEDS.indexOf(1));
+    this.speed.addEventListener("input", () => this.applySpeed());
+    this.applySpeedLabel();
+    window.addEventListener("keydown", (e) => this.key(e));
+  }
+
+  private applySpeedLabel(): number {
+    const speed = SPEEDS[Number(this.speed.value)] ?? 1;
+    this.speedLabel.textContent = `${speed}×`;
+    return speed;
+  }
+
+  private applySpeed(): void {
+    this.playback.setSpeed(this.applySpeedLabel());
+  }
+
+  /** Send the chosen speed again (after a reconnect or a new scene). */
+  resendSpeed(): void {
+    this.applySpeed();
+  }
+
+  private key(e: KeyboardEvent): void {
+    const target = e.target as HTMLElement;
+    if (target.closest("input, select, textarea, [contenteditable]") || e.ctrlKey || e.metaKey || e.altKey) return;
+    const pan = 60;
+    const count = this.store.count;
+    switch (e.key) {
+      case " ":
+        this.playback.toggle(count);
+        break;
+      case "s":
+        this.playback.step(count);
+        break;
+      case "r":
+        this.playback.reset();
+        break;
+      case "f":
+        this.host.fit();
+        break;
+      case "ArrowLeft":
+        this.view.panPixels(pan, 0);
+        break;
+      case "ArrowRight":
+        this.view.panPixels(-pan, 0);
+        break;
+      case "ArrowUp":
+        this.view.panPixels(0, pan);
+        break;
+      case "ArrowDown":
+        this.view.panPixels(0, -pan);
+        break;
+      case "+":
+      case "=":
+        this.view.zoomAt(this.view.width / 2, this.view.height / 2, 1.25);
+        break;
+      case "-":
+      case "_":
+        this.view.zoomAt(this.view.width / 2, this.view.height / 2, 1 / 1.25);
+        break;
+      default:
+        return;
+    }
+    e.preventDefault();
+    this.host.redraw();
+  }
+
+  /** Bring buttons, timeline and read-out up to date (every animation frame). */
+  update(): void {
+    const count = this.store.count;
+    const k = this.playback.index;
+    this.playButton.textContent = this.playback.playing ? "❚❚ Pause" : "▶ Play";
+    this.playButton.setAttribute("aria-pressed", String(this.playback.playing));
+    const max = String(Math.max(0, count - 1));
+    if (this.timeline.max !== max) this.timeline.max = max;
+    if (document.activeElement !== this.timeline || !this.playback.following) this.timeline.value = String(k);
+    if (count === 0) {
+      this.readout.textContent = "t = —";
+      return;
+    }
+    const t = this.store.t.data[k]!;
+    const step = this.store.stepAt(k);
+    const dropped = this.store.dropped > 0 ? ` (first ${this.store.dropped} frames dropped to save memory)` : "";
+    this.readout.textContent = `t = ${t.toFixed(3)} s of ${this.duration()} · step ${step} · frame ${k + 1}/${count}${dropped}`;
+  }
+}

@@ -1,0 +1,254 @@
+/**
+ * The WebGL2 renderer: particles as instanced discs, edges as instanced
+ * capsules, halfplanes, particle paths. It reads a Drawing (per scene), a
+ * frame's positions and the view, and never changes any of them.
+ *
+ * Positions go to the GPU once per frame as an RG32F texture; discs and
+ * capsules fetch their centres and ends from it, so 20,000 edges cost no
+ * per-edge work on the CPU.
+ */
+
+import type { Drawing, RGB } from "./drawing";
+import { CAPSULE_FS, CAPSULE_VS, DISC_FS, DISC_VS, FLAT_FS, FLAT_VS } from "./shaders";
+import type { View } from "./view";
+
+/** Thinnest a disc or capsule is drawn, in CSS pixels, so small things stay visible. */
+const MIN_RADIUS_PX = 0.75;
+const TEX_WIDTH = 2048;
+
+function compile(gl: WebGL2RenderingContext, vs: string, fs: string): WebGLProgram {
+  const program = gl.createProgram()!;
+  for (const [type, source] of [[gl.VERTEX_SHADER, vs], [gl.FRAGMENT_SHADER, fs]] as const) {
+    const shader = gl.createShader(type)!;
+    gl.shaderSource(shader, source);
+    gl.compileShader(shader);
+    if (!gl.getShaderParameter(shader, gl.COMPILE_STATUS)) {
+      throw new Error(`shader failed to compile: ${gl.getShaderInfoLog(shader)}`);
+    }
+    gl.attachShader(program, shader);
+  }
+  gl.linkProgram(program);
+  if (!gl.getProgramParameter(program, gl.LINK_STATUS)) {
+    throw new Error(`shader program failed to link: ${gl.getProgramInfoLog(program)}`);
+  }
+  return program;
+}
+
+/**
+ * A triangle strip on the halfplane's solid side: `extent` along the boundary
+ * each way and `depth` into the solid (by default as far as `extent`).
+ */
+export function halfplaneQuad(px: number, py: number, nx: number, ny: number, extent: number, depth = extent): Float32Array {
+  const len = Math.hypot(nx, ny) || 1;
+  const ux = nx / len;
+  const uy = ny / len;
+  const tx = -uy;
+  const ty = ux;
+  return new Float32Array([
+    px - tx * extent, py - ty * extent,
+    px + tx * extent, py + ty * extent,
+    px - tx * extent - ux * depth, py - ty * extent - uy * depth,
+    px + tx * extent - ux * depth, py + ty * extent - uy * depth,
+  ]);
+}
+
+interface Uniforms {
+  toClip: WebGLUniformLocation | null;
+  minRadius: WebGLUniformLocation | null;
+  positions: WebGLUniformLocation | null;
+  texWidth: WebGLUniformLocation | null;
+  color: WebGLUniformLocation | null;
+}
+
+function uniforms(gl: WebGL2RenderingContext, p: WebGLProgram): Uniforms {
+  return {
+    toClip: gl.getUniformLocation(p, "toClip"),
+    minRadius: gl.getUniformLocation(p, "minRadius"),
+    positions: gl.getUniformLocation(p, "positions"),
+    texWidth: gl.getUniformLocation(p, "texWidth"),
+    color: gl.getUniformLocation(p, "color"),
+  };
+}
+
+export class Renderer {
+  readonly gl: WebGL2RenderingContext;
+  private readonly disc: WebGLProgram;
+  private readonly capsule: WebGLProgram;
+  private readonly flat: WebGLProgram;
+  private readonly u: { disc: Uniforms; capsule: Uniforms; flat: Uniforms };
+  private readonly discVao: WebGLVertexArrayObject;
+  private readonly capsuleVao: WebGLVertexArrayObject;
+  private readonly flatVao: WebGLVertexArrayObject;
+  private readonly buffers: Record<"discCorner" | "capCorner" | "radii" | "colors" | "ends" | "edgeRadii" | "edgeColors" | "flat", WebGLBuffer>;
+  private readonly texture: WebGLTexture;
+  private staging = new Float32Array(0);
+  private texHeight = 0;
+  private drawing: Drawing | null = null;
+
+  constructor(readonly canvas: HTMLCanvasElement) {
+    const gl = canvas.getContext("webgl2", { antialias: false, alpha: false, preserveDrawingBuffer: true });
+    if (!gl) throw new Error("this browser has no WebGL2; the player needs it");
+    this.gl = gl;
+    this.disc = compile(gl, DISC_VS, DISC_FS);
+    this.capsule = compile(gl, CAPSULE_VS, CAPSULE_FS);
+    this.flat = compile(gl, FLAT_VS, FLAT_FS);
+    this.u = { disc: uniforms(gl, this.disc), capsule: uniforms(gl, this.capsule), flat: uniforms(gl, this.flat) };
+    const buffer = () => gl.createBuffer()!;
+    this.buffers = {
+      discCorner: buffer(), capCorner: buffer(), radii: buffer(), colors: buffer(),
+      ends: buffer(), edgeRadii: buffer(), edgeColors: buffer(), flat: buffer(),
+    };
+    gl.bindBuffer(gl.ARRAY_BUFFER, this.buffers.discCorner);
+    gl.bufferData(gl.ARRAY_BUFFER, new Float32Array([-1, -1, 1, -1, -1, 1, 1, 1]), gl.STATIC_DRAW);
+    gl.bindBuffer(gl.ARRAY_BUFFER, this.buffers.capCorner);
+    gl.bufferData(gl.ARRAY_BUFFER, new Float32Array([0, -1, 1, -1, 0, 1, 1, 1]), gl.STATIC_DRAW);
+
+    this.discVao = gl.createVertexArray()!;
+    gl.bindVertexArray(this.discVao);
+    this.attribute(0, this.buffers.discCorner, 2, 0);
+    this.attribute(1, this.buffers.radii, 1, 1);
+    this.attribute(2, this.buffers.colors, 3, 1);
+
+    this.capsuleVao = gl.createVertexArray()!;
+    gl.bindVertexArray(this.capsuleVao);
+    this.attribute(0, this.buffers.capCorner, 2, 0);
+    gl.bindBuffer(gl.ARRAY_BUFFER, this.buffers.ends);
+    gl.enableVertexAttribArray(1);
+    gl.vertexAttribIPointer(1, 2, gl.UNSIGNED_INT, 0, 0);
+    gl.vertexAttribDivisor(1, 1);
+    this.attribute(2, this.buffers.edgeRadii, 1, 1);
+    this.attribute(3, this.buffers.edgeColors, 3, 1);
+
+    this.flatVao = gl.createVertexArray()!;
+    gl.bindVertexArray(this.flatVao);
+    this.attribute(0, this.buffers.flat, 2, 0);
+    gl.bindVertexArray(null);
+
+    this.texture = gl.createTexture()!;
+    gl.bindTexture(gl.TEXTURE_2D, this.texture);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
+    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+  }
+
+  private attribute(location: number, buffer: WebGLBuffer, size: number, divisor: number): void {
+    const gl = this.gl;
+    gl.bindBuffer(gl.ARRAY_BUFFER, buffer);
+    gl.enableVertexAttribArray(location);
+    gl.vertexAttribPointer(location, size, gl.FLOAT, false, 0, 0);
+    gl.vertexAttribDivisor(location, divisor);
+  }
+
+  /** Upload the per-scene arrays (radii, colours, edge ends). Call once per scene. */
+  setDrawing(drawing: Drawing): void {
+    const gl = this.gl;
+    this.drawing = drawing;
+    const upload = (buffer: WebGLBuffer, data: ArrayBufferView) => {
+      gl.bindBuffer(gl.ARRAY_BUFFER, buffer);
+      gl.bufferData(gl.ARRAY_BUFFER, data, gl.STATIC_DRAW);
+    };
+    upload(this.buffers.radii, drawing.radii);
+    upload(this.buffers.colors, drawing.colors);
+    upload(this.buffers.ends, drawing.edges);
+    upload(this.buffers.edgeRadii, drawing.edgeRadii);
+    upload(this.buffers.edgeColors, drawing.edgeColors);
+    const width = Math.max(1, Math.min(TEX_WIDTH, drawing.n));
+    this.texHeight = Math.max(1, Math.ceil(drawing.n / width));
+    this.staging = new Float32Array(2 * width * this.texHeight);
+    gl.bindTexture(gl.TEXTURE_2D, this.texture);
+    gl.texImage2D(gl.TEXTURE_2D, 0, gl.RG32F, width, this.texHeight, 0, gl.RG, gl.FLOAT, this.staging);
+  }
+
+  /** Match the drawing buffer to the canvas's CSS size and the device pixel ratio. */
+  resize(cssWidth: number, cssHeight: number, dpr: number): void {
+    const w = Math.max(1, Math.round(cssWidth * dpr));
+    const h = Math.max(1, Math.round(cssHeight * dpr));
+    if (this.canvas.width !== w || this.canvas.height !== h) {
+      this.canvas.width = w;
+      this.canvas.height = h;
+    }
+  }
+
+  /**
+   * Draw one frame: `positions` (2N float32) of the drawing's particles and,
+   * per path of the drawing, the line strip's points (2K float32 each).
+   */
+  draw(positions: Float32Array, view: View, paths: Float32Array[]): void {
+    const gl = this.gl;
+    const d = this.drawing;
+    gl.viewport(0, 0, this.canvas.width, this.canvas.height);
+    const bg = d ? d.background : [1, 1, 1];
+    gl.clearColor(bg[0]!, bg[1]!, bg[2]!, 1);
+    gl.clear(gl.COLOR_BUFFER_BIT);
+    if (!d) return;
+    gl.enable(gl.BLEND);
+    gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA);
+    const toClip = view.clipMatrix();
+    const minRadius = MIN_RADIUS_PX / view.scale;
+
+    this.drawHalfplanes(d, view, toClip);
+    paths.forEach((points, k) => {
+      const color = d.paths[k]?.color ?? [0, 0, 0];
+      this.drawFlat(points, gl.LINE_STRIP, toClip, [...color, 1] as [number, number, number, number]);
+    });
+
+    if (d.n === 0) return;
+    const width = Math.max(1, Math.min(TEX_WIDTH, d.n));
+    this.staging.set(positions.subarray(0, Math.min(positions.length, 2 * d.n)));
+    gl.activeTexture(gl.TEXTURE0);
+    gl.bindTexture(gl.TEXTURE_2D, this.texture);
+    gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, width, this.texHeight, gl.RG, gl.FLOAT, this.staging);
+
+    const edgeCount = d.edges.length / 2;
+    if (edgeCount > 0) {
+      gl.useProgram(this.capsule);
+      this.setCommon(this.u.capsule, toClip, minRadius, width);
+      gl.bindVertexArray(this.capsuleVao);
+      gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, edgeCount);
+    }
+    gl.useProgram(this.disc);
+    this.setCommon(this.u.disc, toClip, minRadius, width);
+    gl.bindVertexArray(this.discVao);
+    gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, d.n);
+    gl.bindVertexArray(null);
+  }
+
+  private setCommon(u: Uniforms, toClip: Float32Array, minRadius: number, width: number): void {
+    const gl = this.gl;
+    gl.uniformMatrix3fv(u.toClip, false, toClip);
+    gl.uniform1f(u.minRadius, minRadius);
+    gl.uniform1i(u.positions, 0);
+    gl.uniform1i(u.texWidth, width);
+  }
+
+  private drawHalfplanes(d: Drawing, view: View, toClip: Float32Array): void {
+    // Far enough to cover any view, near enough for float32 precision.
+    const extent = view.half * 1000 + Math.hypot(view.cx, view.cy);
+    for (const h of d.halfplanes) {
+      const c: RGB = h.color;
+      this.drawFlat(halfplaneQuad(h.px, h.py, h.nx, h.ny, extent), this.gl.TRIANGLE_STRIP, toClip, [c[0], c[1], c[2], 0.18]);
+      // The boundary line, 1.5 px wide, in the halfplane's colour.
+      const w = 1.5 / view.scale;
+      this.drawFlat(boundaryStrip(h.px, h.py, h.nx, h.ny, extent, w), this.gl.TRIANGLE_STRIP, toClip, [c[0], c[1], c[2], 1]);
+    }
+  }
+
+  private drawFlat(points: Float32Array, mode: number, toClip: Float32Array, color: [number, number, number, number]): void {
+    if (points.length < 4) return;
+    const gl = this.gl;
+    gl.useProgram(this.flat);
+    gl.uniformMatrix3fv(this.u.flat.toClip, false, toClip);
+    gl.uniform4fv(this.u.flat.color, color);
+    gl.bindVertexArray(this.flatVao);
+    gl.bindBuffer(gl.ARRAY_BUFFER, this.buffers.flat);
+    gl.bufferData(gl.ARRAY_BUFFER, points, gl.STREAM_DRAW);
+    gl.drawArrays(mode, 0, points.length / 2);
+    gl.bindVertexArray(null);
+  }
+}
+
+/** A thin strip of width `w` along the halfplane's boundary line, on its solid side. */
+export function boundaryStrip(px: number, py: number, nx: number, ny: number, extent: number, w: number): Float32Array {
+  return halfplaneQuad(px, py, nx, ny, extent, w);
+}

@@ -1,0 +1,108 @@
+/**
+ * The view transform: which part of the scene plane the canvas shows.
+ *
+ * `cx, cy` is the scene point at the canvas centre and `half` the half-extent
+ * of the canvas's smaller side in scene units (the course's viewport `size`).
+ * Screen coordinates are CSS pixels from the canvas's top-left corner, y down;
+ * scene coordinates have y up.
+ */
+
+import type { Particle, Viewport } from "../protocol";
+
+export interface ViewState {
+  cx: number;
+  cy: number;
+  half: number;
+}
+
+export const MIN_HALF = 1e-6;
+export const MAX_HALF = 1e7;
+
+export class View {
+  cx = 0;
+  cy = 0;
+  half = 1;
+  /** Canvas size in CSS pixels. */
+  width = 1;
+  height = 1;
+
+  resize(width: number, height: number): void {
+    this.width = Math.max(1, width);
+    this.height = Math.max(1, height);
+  }
+
+  /** Pixels per scene unit. */
+  get scale(): number {
+    return Math.min(this.width, this.height) / (2 * this.half);
+  }
+
+  worldToScreen(x: number, y: number): [number, number] {
+    const s = this.scale;
+    return [this.width / 2 + (x - this.cx) * s, this.height / 2 - (y - this.cy) * s];
+  }
+
+  screenToWorld(sx: number, sy: number): [number, number] {
+    const s = this.scale;
+    return [this.cx + (sx - this.width / 2) / s, this.cy - (sy - this.height / 2) / s];
+  }
+
+  /** Move the view by a drag of (dx, dy) CSS pixels: the scene follows the pointer. */
+  panPixels(dx: number, dy: number): void {
+    const s = this.scale;
+    this.cx -= dx / s;
+    this.cy += dy / s;
+  }
+
+  /** Zoom by `factor` (> 1 zooms in) keeping the scene point under (sx, sy) in place. */
+  zoomAt(sx: number, sy: number, factor: number): void {
+    const [wx, wy] = this.screenToWorld(sx, sy);
+    this.half = Math.min(MAX_HALF, Math.max(MIN_HALF, this.half / factor));
+    const [nx, ny] = this.screenToWorld(sx, sy);
+    this.cx += wx - nx;
+    this.cy += wy - ny;
+  }
+
+  set(state: ViewState): void {
+    this.cx = state.cx;
+    this.cy = state.cy;
+    this.half = Math.min(MAX_HALF, Math.max(MIN_HALF, state.half));
+  }
+
+  /**
+   * The column-major 3x3 matrix (as a mat3 for the shaders) taking scene
+   * coordinates to clip space.
+   */
+  clipMatrix(): Float32Array {
+    const s = this.scale;
+    const ax = (2 * s) / this.width;
+    const ay = (2 * s) / this.height;
+    return new Float32Array([ax, 0, 0, 0, ay, 0, -this.cx * ax, -this.cy * ay, 1]);
+  }
+}
+
+/**
+ * The view "fit view" goes to: the scene's viewport when it has one, else the
+ * bounding box of the particles (with their radii) and a 10% margin.
+ */
+export function fitView(viewport: Viewport | null, positions: ArrayLike<number>, particles: Particle[]): ViewState {
+  if (viewport) return { cx: viewport.cx, cy: viewport.cy, half: viewport.size > 0 ? viewport.size : 1 };
+  const n = Math.floor(positions.length / 2);
+  if (n === 0) return { cx: 0, cy: 0, half: 5 };
+  let minX = Infinity;
+  let minY = Infinity;
+  let maxX = -Infinity;
+  let maxY = -Infinity;
+  for (let i = 0; i < n; i++) {
+    const r = particles[i]?.radius ?? 0;
+    const x = positions[2 * i]!;
+    const y = positions[2 * i + 1]!;
+    if (!Number.isFinite(x) || !Number.isFinite(y)) continue;
+    minX = Math.min(minX, x - r);
+    maxX = Math.max(maxX, x + r);
+    minY = Math.min(minY, y - r);
+    maxY = Math.max(maxY, y + r);
+  }
+  if (!Number.isFinite(minX)) return { cx: 0, cy: 0, half: 5 };
+  const half = Math.max((maxX - minX) / 2, (maxY - minY) / 2, 0.5) * 1.1;
+  return { cx: (minX + maxX) / 2, cy: (minY + maxY) / 2, half };
+}

@@ -1,0 +1,102 @@
+/**
+ * Energy and momentum against time, beside the player, with a line at the
+ * playhead. Both charts read the frame store's columns (no copies) and are
+ * redrawn a few times a second, not at every frame.
+ */
+
+import uPlot from "uplot";
+import "uplot/dist/uPlot.min.css";
+import type { FrameStore } from "../frames";
+
+/** Seconds between data refreshes while frames arrive. */
+const REFRESH_MS = 200;
+
+function playheadPlugin(getT: () => number | null): uPlot.Plugin {
+  return {
+    hooks: {
+      draw: (u: uPlot) => {
+        const t = getT();
+        if (t === null) return;
+        const x = u.valToPos(t, "x", true);
+        if (!Number.isFinite(x)) return;
+        const ctx = u.ctx;
+        ctx.save();
+        ctx.strokeStyle = "#d35400";
+        ctx.lineWidth = 1.5 * devicePixelRatio;
+        ctx.beginPath();
+        ctx.moveTo(x, u.bbox.top);
+        ctx.lineTo(x, u.bbox.top + u.bbox.height);
+        ctx.stroke();
+        ctx.restore();
+      },
+    },
+  };
+}
+
+export class Plots {
+  private readonly energy: uPlot;
+  private readonly momentum: uPlot;
+  private lastRefresh = 0;
+  private lastCount = -1;
+  private playheadT: number | null = null;
+
+  constructor(
+    energyEl: HTMLElement,
+    momentumEl: HTMLElement,
+    private readonly store: FrameStore,
+  ) {
+    const plugin = playheadPlugin(() => this.playheadT);
+    const common = (title: string, series: uPlot.Series[]): uPlot.Options => ({
+      title,
+      width: 300,
+      height: 160,
+      legend: { show: true, live: false },
+      cursor: { drag: { x: false, y: false } },
+      scales: { x: { time: false } },
+      axes: [{ label: "t (s)", size: 36 }, { size: 56 }],
+      series: [{ label: "t" }, ...series],
+      plugins: [plugin],
+    });
+    this.energy = new uPlot(
+      common("Energy", [
+        { label: "kinetic", stroke: "#2e86de", width: 1.5 },
+        { label: "potential", stroke: "#27ae60", width: 1.5 },
+        { label: "total", stroke: "#222", width: 2 },
+      ]),
+      [[], [], [], []],
+      energyEl,
+    );
+    this.momentum = new uPlot(
+      common("Linear momentum", [
+        { label: "px", stroke: "#8e44ad", width: 1.5 },
+        { label: "py", stroke: "#c0392b", width: 1.5 },
+      ]),
+      [[], [], []],
+      momentumEl,
+    );
+  }
+
+  resize(width: number): void {
+    const w = Math.max(200, Math.floor(width));
+    this.energy.setSize({ width: w, height: 160 });
+    this.momentum.setSize({ width: w, height: 160 });
+  }
+
+  /** Call every animation frame; refreshes data when frames came in, the playhead line always. */
+  update(now: number, playheadIndex: number): void {
+    const s = this.store;
+    const t = s.count > 0 ? s.t.data[Math.min(playheadIndex, s.count - 1)]! : null;
+    const moved = t !== this.playheadT;
+    this.playheadT = t;
+    if (s.count !== this.lastCount && (now - this.lastRefresh > REFRESH_MS || s.count < this.lastCount || s.count < 3)) {
+      this.lastRefresh = now;
+      this.lastCount = s.count;
+      const x = s.t.view();
+      this.energy.setData([x, s.kinetic.view(), s.potential.view(), s.total.view()] as unknown as uPlot.AlignedData);
+      this.momentum.setData([x, s.momentumX.view(), s.momentumY.view()] as unknown as uPlot.AlignedData);
+    } else if (moved) {
+      this.energy.redraw(false, false);
+      this.momentum.redraw(false, false);
+    }
+  }
+}
