@@ -38,6 +38,7 @@ _CLIENT = TypeAdapter(P.ClientMessage)
 # A step command sends one frame per step; it is run in batches this long so
 # that frames flow while it runs and a pause is heard between batches.
 _STEP_BATCH = 50
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 class SimulationFailed(RuntimeError):
@@ -78,6 +79,11 @@ class LocalStepper:
 
     def frame(self) -> bytes:
         sim = self.sim
+        with np.errstate(over="ignore", invalid="ignore"):
+            return self._frame(sim)
+
+    @staticmethod
+    def _frame(sim: Simulation) -> bytes:
         p = sim.momentum()
         head = P.pack_frame_header(sim.step_index, sim.t, sim.kinetic_energy(),
                                    sim.potential_energy(), float(p[0]), float(p[1]))
@@ -87,12 +93,16 @@ class LocalStepper:
         frames: list[bytes] = []
         for k in range(1, steps + 1):
             try:
-                self.sim.step()
+                # Overflow is found below, after the step, and told to the page once.
+                with np.errstate(over="ignore", invalid="ignore"):
+                    self.sim.step()
             except SceneError:
                 raise
             except Exception as exc:  # the integrator's own failure, told to the page
                 raise SimulationFailed(f"step {self.sim.step_index + 1} failed: {exc}") from exc
-            if not (np.isfinite(self.sim.x).all() and np.isfinite(self.sim.v).all()):
+            # Frames carry float32: a state past its range is as lost as a NaN.
+            if not (np.abs(self.sim.x).max(initial=0.0) < _FLOAT32_MAX
+                    and np.isfinite(self.sim.v).all()):
                 raise SimulationFailed(
                     f"the state became infinite or NaN at step {self.sim.step_index} "
                     f"(t = {self.sim.t:g}); try a smaller dt or another integrator")

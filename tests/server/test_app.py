@@ -1,0 +1,211 @@
+"""The HTTP API: info, the scene list, reading, saving, parsing, exporting, the page."""
+
+from __future__ import annotations
+
+import csv
+import os
+from pathlib import Path
+from typing import Any
+
+import pytest
+from starlette.testclient import TestClient
+
+from fosssim import registry
+from fosssim.demos import DEMOS, load_demo
+from fosssim.io import load_scene, save_scene
+from fosssim.io.json import scene_from_dict, scene_to_dict
+from fosssim.io.xml import parse_scene
+from fosssim.server.app import create_app
+from oracle import oracle_cases, oracle_dir, oracle_path
+
+
+def spring() -> dict[str, Any]:
+    return scene_to_dict(load_demo("spring"))
+
+
+def test_info_describes_every_force_and_integrator(client: TestClient, workspace: Path) -> None:
+    info = client.get("/api/info").json()
+    assert info["workspace"] == str(workspace.resolve())
+    assert [f["type"] for f in info["forces"]] == registry.force_names()
+    spring_force = next(f for f in info["forces"] if f["type"] == "springforce")
+    assert {p["name"] for p in spring_force["params"]} >= {"edge", "k", "l0", "b"}
+    assert next(p for p in spring_force["params"] if p["name"] == "edge")["kind"] == "edge"
+    assert info["integrators"] == registry.integrator_names()
+    assert "symplectic-euler" in info["integrators"] and "none" in info["collision_types"]
+
+
+def test_scene_list_is_the_demos_then_the_workspace(client: TestClient, workspace: Path) -> None:
+    save_scene(load_demo("orbit"), workspace / "b.json")
+    (workspace / "sub").mkdir()
+    save_scene(load_demo("spring"), workspace / "sub" / "a.xml")
+    (workspace / ".hidden.xml").write_text("<scene/>")
+    (workspace / "notes.txt").write_text("not a scene")
+    scenes = client.get("/api/scenes").json()["scenes"]
+    assert [s["name"] for s in scenes] == list(DEMOS) + ["b.json", "sub/a.xml"]
+    assert [s["source"] for s in scenes] == ["demo"] * len(DEMOS) + ["workspace"] * 2
+    assert scenes[0]["title"] == load_demo("spring").description
+
+
+def test_without_a_workspace_only_demos_are_listed_and_saving_is_refused() -> None:
+    with TestClient(create_app(None)) as c:
+        assert c.get("/api/info").json()["workspace"] is None
+        assert [s["name"] for s in c.get("/api/scenes").json()["scenes"]] == list(DEMOS)
+        r = c.put("/api/scenes/x.json", json={"scene": spring(), "format": "json"})
+        assert r.status_code == 409 and "workspace" in r.json()["problems"][0]["message"]
+
+
+def test_get_a_demo_and_a_workspace_scene(client: TestClient, workspace: Path) -> None:
+    r = client.get("/api/scenes/cloth")
+    assert r.status_code == 200
+    assert scene_from_dict(r.json()["scene"]) == load_demo("cloth")
+    save_scene(load_demo("vortex"), workspace / "v.xml")
+    r = client.get("/api/scenes/v.xml")
+    assert r.status_code == 200
+    assert scene_from_dict(r.json()["scene"]) == load_scene(workspace / "v.xml")
+
+
+def test_get_a_broken_or_missing_scene_says_what_and_where(client: TestClient,
+                                                           workspace: Path) -> None:
+    (workspace / "bad.xml").write_text(
+        '<scene>\n<particle m="-1" px="0" py="0" vx="0" vy="0" fixed="0" radius="1"/>\n'
+        '<duration time="1"/>\n<integrator type="explicit-euler" dt="0.01"/>\n</scene>\n')
+    r = client.get("/api/scenes/bad.xml")
+    assert r.status_code == 422
+    (p,) = [p for p in r.json()["problems"] if p["attribute"] == "m"]
+    assert p["kind"] == "particle" and p["line"] == 2 and "mass" in p["message"]
+    r = client.get("/api/scenes/nothing.xml")
+    assert r.status_code == 404 and "nothing.xml" in r.json()["problems"][0]["message"]
+    r = client.get("/api/scenes/nodemo")
+    assert r.status_code == 400 and "must end in .xml or .json" in r.json()["problems"][0]["message"]
+
+
+@pytest.mark.parametrize("fmt", ["xml", "json"])
+def test_save_writes_the_scene_to_the_workspace(client: TestClient, workspace: Path,
+                                                fmt: str) -> None:
+    r = client.put("/api/scenes/two", json={"scene": spring(), "format": fmt})
+    assert r.status_code == 200 and r.json() == {"name": f"two.{fmt}"}
+    assert load_scene(workspace / f"two.{fmt}") == load_demo("spring")
+    assert sorted(os.listdir(workspace)) == [f"two.{fmt}"]  # no temporary file left
+    r = client.put(f"/api/scenes/two.{fmt}", json={"scene": scene_to_dict(load_demo("orbit")),
+                                                   "format": fmt})
+    assert r.status_code == 200
+    assert load_scene(workspace / f"two.{fmt}") == load_demo("orbit")
+
+
+def test_save_refuses_a_broken_scene_and_keeps_the_file(client: TestClient,
+                                                        workspace: Path) -> None:
+    save_scene(load_demo("spring"), workspace / "keep.json")
+    before = (workspace / "keep.json").read_bytes()
+    bad = spring()
+    bad["edges"][0]["j"] = 7
+    r = client.put("/api/scenes/keep.json", json={"scene": bad, "format": "json"})
+    assert r.status_code == 422
+    assert r.json()["problems"][0]["kind"] == "edge"
+    assert (workspace / "keep.json").read_bytes() == before
+
+
+def test_save_failing_midway_loses_nothing(client: TestClient, workspace: Path,
+                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    save_scene(load_demo("spring"), workspace / "keep.xml")
+    before = (workspace / "keep.xml").read_bytes()
+
+    def no_rename(src: Any, dst: Any) -> None:
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "replace", no_rename)
+    r = client.put("/api/scenes/keep.xml", json={"scene": scene_to_dict(load_demo("orbit")),
+                                                 "format": "xml"})
+    assert r.status_code == 500 and "No space left" in r.json()["problems"][0]["message"]
+    assert (workspace / "keep.xml").read_bytes() == before
+    assert os.listdir(workspace) == ["keep.xml"]
+
+
+# HTTP clients fold "a/../b" before sending, so the dots and slashes are sent escaped
+# (as a hostile client would); the server decodes them into the name.
+@pytest.mark.parametrize("name", ["..%2Fout.json", "a%2F..%2F..%2Fout.json", "%2E%2E/out.json",
+                                  "%2Ftmp%2Fout.json", ".hidden.json", "sub/.x.json",
+                                  "nofolder/x.json", "x.json%2F..%2Fy.json", "a%5C..%5Cy.json"])
+def test_save_refuses_names_that_leave_the_folder(client: TestClient, workspace: Path,
+                                                  name: str) -> None:
+    r = client.put(f"/api/scenes/{name}", json={"scene": spring(), "format": "json"})
+    assert 400 <= r.status_code < 500, r.text
+    assert r.json()["problems"][0]["message"]
+    assert not (workspace.parent / "out.json").exists()
+    assert os.listdir(workspace) == []
+
+
+def test_save_refuses_a_link_out_of_the_folder(client: TestClient, workspace: Path,
+                                               tmp_path: Path) -> None:
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (workspace / "link").symlink_to(outside)
+    r = client.put("/api/scenes/link/x.json", json={"scene": spring(), "format": "json"})
+    assert r.status_code == 400 and "outside" in r.json()["problems"][0]["message"]
+    assert os.listdir(outside) == []
+
+
+def test_save_refuses_a_suffix_that_contradicts_the_format(client: TestClient) -> None:
+    r = client.put("/api/scenes/a.xml", json={"scene": spring(), "format": "json"})
+    assert r.status_code == 400
+
+
+def test_parse_reports_malformed_files_with_lines(client: TestClient) -> None:
+    r = client.post("/api/parse", json={"text": "<scene>\n<particle m='1' px=/>\n",
+                                        "format": "xml", "filename": "x.xml"})
+    assert r.status_code == 422
+    assert r.json()["problems"][0]["line"] == 2
+    r = client.post("/api/parse", json={"text": "{\n  \"particles\": [,]\n}", "format": "json",
+                                        "filename": "x.json"})
+    assert r.status_code == 422 and r.json()["problems"][0]["line"] == 2
+    r = client.post("/api/parse", json={"text": "", "format": "yaml"})
+    assert r.status_code == 422 and "format" in r.json()["problems"][0]["message"]
+
+
+def _manifest() -> dict[str, int]:
+    d = oracle_dir()
+    assert d is not None
+    with open(d / "MANIFEST.tsv", newline="") as f:
+        return {row["scene"]: int(row["particles"]) for row in csv.DictReader(f, delimiter="\t")}
+
+
+@pytest.mark.oracle
+@pytest.mark.parametrize("rel", oracle_cases("t1m1", "t1m2", "t1m3", "t1m3_optional", "t2m1",
+                                             "t2m2", "t2m3", "t4m1"))
+def test_parse_opens_every_course_scene(client: TestClient, rel: str) -> None:
+    path = oracle_path(rel)
+    r = client.post("/api/parse", json={"text": path.read_text(), "format": "xml",
+                                        "filename": path.name})
+    assert r.status_code == 200, r.text
+    scene = scene_from_dict(r.json()["scene"])
+    assert scene == parse_scene(path.read_text(), path.name)
+    assert len(scene.particles) == _manifest()[rel]
+
+
+@pytest.mark.parametrize("fmt", ["xml", "json"])
+def test_export_gives_a_file_that_reads_back_the_same(client: TestClient, fmt: str) -> None:
+    r = client.post("/api/export", json={"scene": scene_to_dict(load_demo("pendulum-chain")),
+                                         "format": fmt})
+    assert r.status_code == 200
+    assert "attachment" in r.headers["content-disposition"]
+    if fmt == "xml":
+        assert parse_scene(r.text) == load_demo("pendulum-chain")
+    else:
+        from fosssim.io.json import parse_scene_json
+        assert parse_scene_json(r.text) == load_demo("pendulum-chain")
+
+
+def test_page_is_served_from_the_static_folder(tmp_path: Path) -> None:
+    static = tmp_path / "static"
+    static.mkdir()
+    (static / "index.html").write_text("<!doctype html><title>fosssim page</title>")
+    (static / "app.js").write_text("console.log(1)")
+    with TestClient(create_app(None, static_dir=static)) as c:
+        assert "fosssim page" in c.get("/").text
+        assert c.get("/app.js").status_code == 200
+        assert c.get("/api/info").status_code == 200  # the API is not hidden by the files
+
+
+def test_without_a_built_front_end_the_page_says_how_to_build_it(tmp_path: Path) -> None:
+    with TestClient(create_app(None, static_dir=tmp_path / "none")) as c:
+        r = c.get("/")
+        assert r.status_code == 503 and "npm run build" in r.text
