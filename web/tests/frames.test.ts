@@ -1,0 +1,73 @@
+import { describe, expect, it } from "vitest";
+import { decodeFrame } from "../src/connection";
+import { FrameStore } from "../src/frames";
+import { packFrame } from "./helpers";
+
+function fill(store: FrameStore, steps: number[], n = 2): void {
+  for (const s of steps) store.push(decodeFrame(packFrame(s, s * 0.01, Array.from({ length: 2 * n }, (_, k) => s * 10 + k)), n));
+}
+
+describe("FrameStore", () => {
+  it("keeps every frame, positions copied out of the message", () => {
+    const store = new FrameStore();
+    store.clear(2);
+    fill(store, [0, 1, 2, 3]);
+    expect(store.count).toBe(4);
+    expect(Array.from(store.positions(2))).toEqual([20, 21, 22, 23]);
+    expect(store.stepAt(3)).toBe(3);
+    expect(store.total.data[0]).toBeCloseTo(1.5 - 2.25);
+  });
+
+  it("spans chunks (256 frames each) without mixing frames", () => {
+    const store = new FrameStore();
+    store.clear(1);
+    fill(store, Array.from({ length: 600 }, (_, k) => k), 1);
+    expect(store.count).toBe(600);
+    expect(Array.from(store.positions(255))).toEqual([2550, 2551]);
+    expect(Array.from(store.positions(256))).toEqual([2560, 2561]);
+    expect(Array.from(store.positions(599))).toEqual([5990, 5991]);
+  });
+
+  it("starts over when a frame's step is not after the last (the run was reset)", () => {
+    const store = new FrameStore();
+    store.clear(2);
+    fill(store, [0, 1, 2, 0]);
+    expect(store.count).toBe(1);
+    expect(store.stepAt(0)).toBe(0);
+  });
+
+  it("finds the frame at or before a step, with strided frames", () => {
+    const store = new FrameStore();
+    store.clear(1);
+    fill(store, [0, 10, 20, 30], 1);
+    expect(store.indexAtOrBefore(25)).toBe(2);
+    expect(store.indexAtOrBefore(30)).toBe(3);
+    expect(store.indexAtOrBefore(-1)).toBe(-1);
+  });
+
+  it("gives a particle's path over the last `points` steps", () => {
+    const store = new FrameStore();
+    store.clear(2);
+    fill(store, [0, 1, 2, 3, 4]);
+    // particle 1 at frame s is (s*10 + 2, s*10 + 3); 3 points ending at step 4: steps 2, 3, 4.
+    expect(Array.from(store.trail(4, 1, 3))).toEqual([22, 23, 32, 33, 42, 43]);
+    expect(Array.from(store.trail(1, 0, 10))).toEqual([0, 1, 10, 11]);
+  });
+
+  it("drops the oldest chunks beyond its memory budget and says how many", () => {
+    const store = new FrameStore(3 * 256 * 2 * 4); // three chunks of 1 particle
+    store.clear(1);
+    fill(store, Array.from({ length: 1100 }, (_, k) => k), 1);
+    expect(store.dropped).toBe(256 * 2);
+    expect(store.count).toBe(1100 - 512);
+    expect(store.stepAt(0)).toBe(512);
+    expect(Array.from(store.positions(0))).toEqual([5120, 5121]);
+    expect(Array.from(store.positions(store.count - 1))).toEqual([10990, 10991]);
+  });
+
+  it("refuses a frame it does not hold", () => {
+    const store = new FrameStore();
+    store.clear(1);
+    expect(() => store.positions(0)).toThrow(/not stored/);
+  });
+});

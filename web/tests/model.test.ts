@@ -1,0 +1,114 @@
+import { describe, expect, it } from "vitest";
+import { SceneEditor, defaultParticle, emptyScene } from "../src/builder/model";
+import type { ForceType, ParamInfo } from "../src/protocol";
+
+const param = (name: string, kind: ParamInfo["kind"], rule: ParamInfo["rule"] = "any", def: number | null = null): ParamInfo => ({ name, kind, required: def === null, default: def, rule, doc: "" });
+const FORCES: ForceType[] = [
+  { type: "springforce", description: "spring", params: [param("edge", "edge"), param("k", "float", "nonnegative"), param("l0", "float", "nonnegative"), param("b", "float", "nonnegative", 0)], has_energy: true, has_hess_x: true, has_hess_v: true },
+  { type: "gravitationalforce", description: "gravity", params: [param("i", "particle"), param("j", "particle"), param("G", "float")], has_energy: true, has_hess_x: true, has_hess_v: false },
+];
+
+/** The 2014 port's example, built the way the forms build it. */
+function example(): SceneEditor {
+  const ed = new SceneEditor(emptyScene(), FORCES);
+  for (const x of [-4, 4]) {
+    const i = ed.addParticle(defaultParticle());
+    for (const [f, v] of [["px", x], ["py", 0], ["vx", 1], ["vy", 1], ["m", 1], ["radius", 1]] as const) ed.setField(`particles.${i}.${f}`, String(v));
+  }
+  ed.addEdge(0, 1);
+  const k = ed.addForce("springforce");
+  ed.setField(`forces.${k}.k`, "1");
+  ed.setField(`forces.${k}.l0`, "4");
+  ed.setField(`forces.${k}.b`, "0");
+  return ed;
+}
+
+describe("SceneEditor", () => {
+  it("builds the 2014 example through field edits", () => {
+    const scene = example().validScene()!;
+    expect(scene.particles).toEqual([
+      { m: 1, px: -4, py: 0, vx: 1, vy: 1, fixed: false, radius: 1 },
+      { m: 1, px: 4, py: 0, vx: 1, vy: 1, fixed: false, radius: 1 },
+    ]);
+    expect(scene.edges).toEqual([{ i: 0, j: 1, radius: 0.015 }]);
+    expect(scene.forces).toEqual([{ type: "springforce", edge: 0, k: 1, l0: 4, b: 0 }]);
+  });
+
+  it("keeps the last good value in the scene while a field is bad, and no valid scene", () => {
+    const ed = example();
+    expect(ed.setField("particles.0.m", "-1")).toBe(false);
+    expect(ed.scene.particles[0]!.m).toBe(1);
+    expect(ed.text("particles.0.m")).toBe("-1");
+    expect(ed.message("particles.0.m")).toBe("must be greater than 0, got -1");
+    expect(ed.validScene()).toBeNull();
+    ed.setField("particles.0.m", "2");
+    expect(ed.message("particles.0.m")).toBeNull();
+    expect(ed.validScene()!.particles[0]!.m).toBe(2);
+  });
+
+  it("marks a zero dt and an edge index that does not exist", () => {
+    const ed = example();
+    ed.setField("integrator.dt", "0");
+    expect(ed.message("integrator.dt")).toMatch(/greater than 0/);
+    ed.setField("integrator.dt", "0.01");
+    ed.setField("edges.0.j", "5");
+    expect(ed.message("edges.0.j")).toBe("there is no particle 5: the scene has 2 particles (0..1)");
+    ed.setField("edges.0.j", "0");
+    expect(ed.message("edges.0.j")).toBe("an edge needs two different particles, both ends are 0");
+    expect(ed.valid).toBe(false);
+  });
+
+  it("deleting a particle removes its edges and their springs and renumbers the rest", () => {
+    const ed = example();
+    ed.addParticle(defaultParticle(0, 3)); // 2
+    ed.addEdge(1, 2); // edge 1
+    const s = ed.addForce("springforce", { edge: 1, k: 2, l0: 1 });
+    ed.addForce("gravitationalforce", { i: 0, j: 2, G: 1 });
+    ed.addForce("gravitationalforce", { i: 1, j: 2, G: 1 });
+    expect(s).toBe(1);
+    ed.deleteParticle(0);
+    const sc = ed.scene;
+    expect(sc.particles.map((p) => p.py)).toEqual([0, 3]);
+    expect(sc.edges).toEqual([{ i: 0, j: 1, radius: 0.015 }]);
+    expect(sc.forces).toEqual([
+      { type: "springforce", edge: 0, k: 2, l0: 1, b: 0 },
+      { type: "gravitationalforce", i: 0, j: 1, G: 1 },
+    ]);
+    expect(ed.valid).toBe(true);
+  });
+
+  it("a deleted particle's cross-field errors go away; a dangling index is reported", () => {
+    const ed = example();
+    ed.scene.edges.push({ i: 0, j: 7, radius: 0.1 });
+    ed.deleteEdge(0);
+    expect(ed.scene.forces).toEqual([]);
+    expect(ed.message("edges.0.j")).toMatch(/no particle 7/);
+  });
+
+  it("moves a particle, sets its velocity, and adds a spring at rest length", () => {
+    const ed = example();
+    ed.moveParticle(1, 2, 0);
+    ed.setVelocity(1, 0.5, -1);
+    expect(ed.scene.particles[1]).toMatchObject({ px: 2, py: 0, vx: 0.5, vy: -1 });
+    const i = ed.addParticle(defaultParticle(2, 3));
+    const f = ed.addSpring(1, i);
+    expect(ed.scene.edges.at(-1)).toEqual({ i: 1, j: 2, radius: 0.015 });
+    expect(ed.scene.forces[f]).toEqual({ type: "springforce", edge: 1, k: 1, l0: 3, b: 0 });
+  });
+
+  it("a new force gets its declared defaults", () => {
+    const ed = example();
+    const k = ed.addForce("springforce");
+    expect(ed.scene.forces[k]).toEqual({ type: "springforce", edge: 0, k: 0, l0: 0, b: 0 });
+  });
+
+  it("notifies listeners, saying whether the lists changed", () => {
+    const ed = example();
+    const seen: boolean[] = [];
+    ed.onChange((structural) => seen.push(structural));
+    ed.setField("particles.0.px", "1");
+    ed.addHalfplane();
+    ed.deleteHalfplane(0);
+    expect(seen).toEqual([false, true, true]);
+  });
+});
