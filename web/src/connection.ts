@@ -114,6 +114,11 @@ export class Connection {
     return true;
   }
 
+  /** Drop the socket as a network failure would (it reconnects); for tests of reconnection. */
+  drop(): void {
+    this.socket?.close(4000, "dropped");
+  }
+
   close(): void {
     this.closedByPage = true;
     if (this.timer !== null) clearTimeout(this.timer);

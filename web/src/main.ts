@@ -437,7 +437,7 @@ class App {
     }
     const ctx = this.overlayCtx;
     ctx.clearRect(0, 0, this.view.width, this.view.height);
-    this.tools.drawOverlay(ctx);
+    this.tools.drawOverlay(ctx, editing || (this.playback.index === 0 && !this.playback.playing));
     this.firstDrawn = true;
   }
 
@@ -481,6 +481,8 @@ class App {
       worldToScreen: (x: number, y: number) => app.view.worldToScreen(x, y),
       loadScene: (scene: Scene, play = true) => app.replaceScene(scene, "benchmark", play),
       fit: () => app.fit(),
+      dropConnection: () => app.connection.drop(),
+      get connected() { return app.connection.open; },
     };
   }
 }

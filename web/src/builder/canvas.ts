@@ -133,7 +133,7 @@ export class CanvasTools {
     if (g.kind === "pan" && !g.moved && e.button === 0) {
       this.host.beforeEdit();
       const [wx, wy] = this.host.view.screenToWorld(g.startX, g.startY);
-      const radius = this.editor.scene.particles.at(-1)?.radius ?? Math.max(0.05, round(0.02 * this.host.view.half * 2));
+      const radius = this.editor.scene.particles.at(-1)?.radius ?? Math.max(0.05, round(0.06 * this.host.view.half));
       const i = this.editor.addParticle({ m: 1, px: round(wx), py: round(wy), vx: 0, vy: 0, fixed: false, radius });
       this.host.status(`Added particle ${i}.`);
     } else if (g.kind === "aim") {
@@ -148,6 +148,10 @@ export class CanvasTools {
     this.host.redraw();
   }
 
+  private drawVelocities(ctx: CanvasRenderingContext2D): void {
+    drawVelocitiesOf(ctx, this.host.view, this.editor, this.gesture.kind === "aim" ? this.gesture.particle : -1);
+  }
+
   private wheel(e: WheelEvent): void {
     e.preventDefault();
     const [sx, sy] = this.point(e);
@@ -155,8 +159,12 @@ export class CanvasTools {
     this.host.redraw();
   }
 
-  /** Draw the gesture in progress (velocity arrow, spring preview) on the 2D overlay. */
-  drawOverlay(ctx: CanvasRenderingContext2D): void {
+  /**
+   * Draw the initial velocities (when the scene's own state is shown and it is
+   * small enough to read) and the gesture in progress on the 2D overlay.
+   */
+  drawOverlay(ctx: CanvasRenderingContext2D, atStart: boolean): void {
+    if (atStart && this.editor.scene.particles.length <= 500) this.drawVelocities(ctx);
     const g = this.gesture;
     if (g.kind !== "aim") return;
     const p = this.editor.scene.particles[g.particle];
@@ -180,6 +188,27 @@ export class CanvasTools {
     if (g.target === null) arrowHead(ctx, ax, ay, bx, by);
     ctx.restore();
   }
+}
+
+const VELOCITY_COLOR = "rgba(192, 57, 43, 0.55)";
+
+function drawVelocitiesOf(ctx: CanvasRenderingContext2D, view: View, editor: SceneEditor, skip: number): void {
+  ctx.save();
+  ctx.strokeStyle = VELOCITY_COLOR;
+  ctx.fillStyle = VELOCITY_COLOR;
+  ctx.lineWidth = 1.5;
+  editor.scene.particles.forEach((p, i) => {
+    if (i === skip || (p.vx === 0 && p.vy === 0)) return;
+    const [ax, ay] = view.worldToScreen(p.px, p.py);
+    const [bx, by] = view.worldToScreen(p.px + p.vx, p.py + p.vy);
+    if (Math.hypot(bx - ax, by - ay) < 3) return;
+    ctx.beginPath();
+    ctx.moveTo(ax, ay);
+    ctx.lineTo(bx, by);
+    ctx.stroke();
+    arrowHead(ctx, ax, ay, bx, by);
+  });
+  ctx.restore();
 }
 
 export function arrowHead(ctx: CanvasRenderingContext2D, ax: number, ay: number, bx: number, by: number): void {

@@ -51,7 +51,13 @@ export class BuilderForms {
   /** Show each field's message (or none) without rebuilding the forms (keeps focus and caret). */
   refreshErrors(): void {
     for (const input of this.root.querySelectorAll<HTMLInputElement>("input[data-path]")) {
-      const msg = this.editor.message(input.dataset.path!);
+      const path = input.dataset.path!;
+      // Values changed elsewhere (dragging on the canvas) show up, except in the field being typed in.
+      if (input !== document.activeElement) {
+        if (input.type === "checkbox") input.checked = this.editor.text(path) === "true";
+        else if (input.value !== this.editor.text(path)) input.value = this.editor.text(path);
+      }
+      const msg = this.editor.message(path);
       input.classList.toggle("invalid", msg !== null);
       input.setAttribute("aria-invalid", String(msg !== null));
       const slot = input.parentElement?.querySelector<HTMLElement>(".field-msg");
