@@ -141,6 +141,8 @@ class App {
   replaceScene(scene: Scene, name: string, play: boolean): void {
     this.sceneName = name;
     $("#scene-name").textContent = name;
+    const picker = $<HTMLSelectElement>("#scene-picker");
+    picker.value = [...picker.options].some((o) => o.value === name) ? name : "";
     this.playback.playing = play;
     this.fitPending = true;
     this.editor.replace(scene);

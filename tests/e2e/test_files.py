@@ -1,0 +1,160 @@
+"""Files in the browser: course scenes opened by the file picker and by drag-and-drop and checked
+against the simulation, every course scene opens, saving into the workspace, downloads of XML,
+JSON, PNG, GIF and WebM."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from fosssim.io import load_scene
+from fosssim.io.json import scene_to_dict
+from fosssim.simulation import Simulation
+from oracle import oracle_path
+
+READY = "window.__fosssim && window.__fosssim.ready"
+
+
+def oracle_file(rel: str) -> Path:
+    path = oracle_path(rel)
+    if not Path(path).is_file():
+        pytest.skip(f"course scene {rel} is not here (../shared/oracle)")
+    return Path(path)
+
+
+def wait_for_scene(page: Any, n: int) -> None:
+    page.wait_for_function(READY + f" && window.__fosssim.positions().length === {2 * n}", timeout=20_000)
+
+
+def check_against_simulation(page: Any, path: Path) -> None:
+    page.click("#play")  # pause where it is
+    page.wait_for_timeout(300)
+    step, xy = page.evaluate("[__fosssim.step, __fosssim.positions()]")
+    sim = Simulation(load_scene(path))
+    for _ in range(step):
+        sim.step()
+    np.testing.assert_allclose(xy, sim.x, rtol=1e-5, atol=1e-5)
+
+
+def test_open_course_scene_with_the_file_picker(page: Any, shots: Path) -> None:
+    path = oracle_file("t1m3/VortexExample.xml")
+    page.wait_for_function(READY, timeout=30_000)
+    page.set_input_files("#file-input", str(path))
+    n = len(load_scene(path).particles)
+    wait_for_scene(page, n)
+    assert page.inner_text("#scene-name") == "VortexExample.xml"
+    page.wait_for_function("window.__fosssim.playing && window.__fosssim.frames > 30", timeout=20_000)
+    check_against_simulation(page, path)
+    page.screenshot(path=str(shots / "vortex-example.png"))
+
+
+def test_drop_a_course_scene_on_the_page(page: Any, shots: Path) -> None:
+    path = oracle_file("t1m2/InertiaTests/test02symplectic.xml")  # has a particle path
+    page.wait_for_function(READY, timeout=30_000)
+    page.evaluate("""([name, text]) => {
+        const dt = new DataTransfer();
+        dt.items.add(new File([text], name, {type: "application/xml"}));
+        document.body.dispatchEvent(new DragEvent("drop", {dataTransfer: dt, bubbles: true, cancelable: true}));
+    }""", [path.name, path.read_text()])
+    scene = load_scene(path)
+    wait_for_scene(page, len(scene.particles))
+    assert page.inner_text("#scene-name") == path.name
+    page.wait_for_function(f"window.__fosssim.step >= {min(50, scene.num_steps)}", timeout=20_000)
+    check_against_simulation(page, path)
+    page.screenshot(path=str(shots / "dropped-scene-with-path.png"))
+
+
+def test_a_broken_file_says_where(page: Any) -> None:
+    page.wait_for_function(READY, timeout=30_000)
+    page.set_input_files("#file-input", files=[{"name": "broken.xml", "mimeType": "application/xml",
+                                                "buffer": b'<scene>\n<duration time="1"/>\n<integrator type="explicit-euler" dt="0.01"/>\n'
+                                                          b'<particle m="-1" px="0" py="0" vx="0" vy="0" fixed="0"/>\n</scene>'}])
+    page.wait_for_selector("#problems:not([hidden])")
+    text = page.inner_text("#problems")
+    assert "broken.xml could not be opened" in text
+    assert "line 4" in text and "<particle> #0" in text and "'m'" in text
+    # The scene in the builder and on screen is the one before.
+    assert page.inner_text("#scene-name") == "spring"
+
+
+def test_every_course_scene_opens(page: Any) -> None:
+    """Each course scene goes through the page's import (/api/parse) and load path; those the core
+    can simulate play, the others are refused with the server's reason shown."""
+    root = Path(oracle_path("MANIFEST.tsv")).parent
+    if not (root / "MANIFEST.tsv").is_file():
+        pytest.skip("the course scenes (../shared/oracle) are not here")
+    rels = [line.split("\t")[0] for line in (root / "MANIFEST.tsv").read_text().splitlines()[1:] if line]
+    page.wait_for_function(READY, timeout=30_000)
+    page.click("#play")
+    results = page.evaluate("""async (scenes) => {
+        const out = {};
+        const wait = (cond, ms) => new Promise((resolve) => {
+            const t0 = performance.now();
+            const poll = () => cond() ? resolve(true) : performance.now() - t0 > ms ? resolve(false) : setTimeout(poll, 10);
+            poll();
+        });
+        for (const [name, text] of scenes) {
+            const r = await fetch("api/parse", {method: "POST", headers: {"content-type": "application/json"},
+                                                body: JSON.stringify({text, format: "xml", filename: name})});
+            if (!r.ok) { out[name] = "parse failed: " + await r.text(); continue; }
+            const {scene} = await r.json();
+            document.querySelector("#problems").hidden = true;
+            window.__fosssim.loadScene(scene, true);
+            const n = scene.particles.length;
+            const want = Math.min(3, Math.ceil(scene.duration / scene.integrator.dt) + 1);
+            const ok = await wait(() => (window.__fosssim.ready && window.__fosssim.positions().length === 2 * n
+                                         && window.__fosssim.frames >= want)
+                                        || !document.querySelector("#problems").hidden, 20000);
+            const problems = document.querySelector("#problems");
+            out[name] = !ok ? "timed out" : problems.hidden ? "played" : "refused: " + problems.innerText;
+        }
+        return out;
+    }""", [[rel, (root / rel).read_text()] for rel in rels])
+    assert len(results) == len(rels)
+    played = [k for k, v in results.items() if v == "played"]
+    others = {k: v for k, v in results.items() if v != "played"}
+    theme1 = [k for k in rels if k.startswith("t1")]
+    assert set(theme1) <= set(played), {k: results[k] for k in theme1 if results[k] != "played"}
+    for name, why in others.items():
+        # Until the core handles collisions (and other themes), the page must say why, not hang.
+        assert why.startswith("refused: ") and "not supported yet" in why, (name, why)
+    print(f"{len(played)} of {len(rels)} course scenes played; {len(others)} refused with a reason")
+
+
+def test_save_into_the_workspace_and_download_every_format(page: Any, server_workspace: Path, shots: Path) -> None:
+    page.wait_for_function(READY + " && window.__fosssim.frames > 30", timeout=30_000)
+    page.locator('input[data-path="particles.0.m"]').fill("2")
+    page.once("dialog", lambda d: d.accept("my-spring.xml"))
+    page.click("#save")
+    page.wait_for_function("document.querySelector('#scene-name').textContent === 'my-spring.xml'")
+    saved = load_scene(server_workspace / "my-spring.xml")
+    assert saved.particles[0].m == 2 and len(saved.forces) == 1
+    # Saving again writes the same file without asking.
+    page.locator('input[data-path="particles.1.m"]').fill("3")
+    page.click("#save")
+    page.wait_for_function("document.querySelector('#canvas-hint').textContent === 'Saved my-spring.xml.'")
+    assert load_scene(server_workspace / "my-spring.xml").particles[1].m == 3
+
+    def download(button: str) -> bytes:
+        with page.expect_download() as info:
+            page.click(button)
+        return Path(info.value.path()).read_bytes()
+
+    xml = download("#save-xml").decode()
+    assert xml.lstrip().startswith("<") and "springforce" in xml
+    scene = json.loads(download("#save-json"))
+    assert scene == scene_to_dict(saved.model_copy(update={"particles": [saved.particles[0], saved.particles[1].model_copy(update={"m": 3.0})]}))
+    png = download("#export-png")
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    (shots / "export.png").write_bytes(png)
+    gif = download("#export-gif")
+    assert gif[:6] == b"GIF89a" and len(gif) > 1000
+    (shots / "export.gif").write_bytes(gif)
+    page.click("#export-webm")
+    page.wait_for_timeout(1500)
+    webm = download("#export-webm")
+    assert webm[:4] == b"\x1a\x45\xdf\xa3" and len(webm) > 1000  # EBML header

@@ -1,0 +1,110 @@
+"""The player in the browser: keyboard, speed, reset, plots following the playhead, reconnection
+without losing the edited scene, and the autosave in localStorage."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+READY = "window.__fosssim && window.__fosssim.ready"
+
+
+def state(page: Any) -> dict[str, Any]:
+    return page.evaluate("({step: __fosssim.step, playing: __fosssim.playing, frames: __fosssim.frames,"
+                         " view: __fosssim.view})")
+
+
+def test_keyboard_play_pause_step_reset_pan_zoom(page: Any, shots: Path) -> None:
+    page.wait_for_function(READY + " && window.__fosssim.playing", timeout=30_000)
+    page.keyboard.press(" ")
+    page.wait_for_timeout(300)
+    s = state(page)
+    assert s["playing"] is False
+    page.keyboard.press("s")
+    page.wait_for_function(f"window.__fosssim.step === {s['step'] + 1}")
+    page.keyboard.press("r")
+    page.wait_for_function("window.__fosssim.step === 0 && window.__fosssim.frames === 1")
+    v = state(page)["view"]
+    page.keyboard.press("+")
+    zoomed = state(page)["view"]
+    assert abs(zoomed["half"] - v["half"] / 1.25) < 1e-9
+    page.keyboard.press("-")
+    assert abs(state(page)["view"]["half"] - v["half"]) < 1e-9
+    page.keyboard.press("ArrowRight")
+    panned = state(page)["view"]
+    assert panned["cx"] > v["cx"] and panned["cy"] == v["cy"]
+    page.keyboard.press("ArrowUp")
+    assert state(page)["view"]["cy"] > v["cy"]
+    page.click("#fit")
+    fitted = state(page)["view"]
+    assert (fitted["cx"], fitted["cy"], fitted["half"]) == (0, 6, 14)  # the demo's viewport
+    # Typing in a field is not a shortcut.
+    page.locator('input[data-path="duration"]').press("s")
+    page.wait_for_timeout(200)
+    assert state(page)["step"] == 0
+    page.screenshot(path=str(shots / "after-keys.png"))
+
+
+def test_speed_steps_per_frame_and_rate(page: Any) -> None:
+    page.wait_for_function(READY + " && window.__fosssim.playing", timeout=30_000)
+    page.click("#play")  # pause
+    page.keyboard.press("r")
+    page.wait_for_function("window.__fosssim.step === 0")
+    # 10x: ten steps per frame sent.
+    page.evaluate("""() => { const s = document.querySelector('#speed');
+        s.value = '6'; s.dispatchEvent(new Event('input', {bubbles: true})); }""")
+    assert page.inner_text("#speed-label") == "10×"
+    page.click("#play")
+    page.wait_for_function("window.__fosssim.frames > 10", timeout=20_000)
+    page.click("#play")
+    step, frames = page.evaluate("[__fosssim.step, __fosssim.frames]")
+    assert step == 10 * (frames - 1), (step, frames)
+    # 0.1x: one step per frame, 6 frames a second.
+    page.evaluate("""() => { const s = document.querySelector('#speed');
+        s.value = '0'; s.dispatchEvent(new Event('input', {bubbles: true})); }""")
+    assert page.inner_text("#speed-label") == "0.1×"
+    page.keyboard.press("r")
+    page.wait_for_function("window.__fosssim.step === 0")
+    page.click("#play")
+    page.wait_for_timeout(2000)
+    page.click("#play")
+    step = page.evaluate("__fosssim.step")
+    assert 5 <= step <= 16, step  # about 6 frames per second for 2 s
+
+
+def test_plots_follow_the_playhead(page: Any, shots: Path) -> None:
+    page.wait_for_function(READY + " && window.__fosssim.frames > 60", timeout=30_000)
+    assert page.locator(".uplot").count() == 2
+    assert page.locator(".uplot .u-title").all_inner_texts() == ["Energy", "Linear momentum"]
+    legend = page.locator("#plot-energy .u-legend").inner_text()
+    for name in ("kinetic", "potential", "total"):
+        assert name in legend
+    page.click("#play")
+    page.evaluate("""() => { const t = document.querySelector('#timeline');
+        t.value = '20'; t.dispatchEvent(new Event('input', {bubbles: true})); }""")
+    page.wait_for_timeout(300)
+    page.locator("#plots").screenshot(path=str(shots / "plots-at-frame-20.png"))
+    assert abs(page.evaluate("__fosssim.t") - 0.2) < 1e-9  # frame 20 of dt = 0.01
+
+
+def test_reconnect_keeps_the_edited_scene_and_autosave_restores_it(page: Any, shots: Path) -> None:
+    page.wait_for_function(READY, timeout=30_000)
+    page.locator('input[data-path="particles.0.px"]').fill("-3")
+    page.wait_for_function(READY + " && window.__fosssim.positions()[0] === -3", timeout=20_000)
+    page.evaluate("window.__fosssim.dropConnection()")
+    page.wait_for_function("!window.__fosssim.connected")
+    page.wait_for_function("window.__fosssim.connected", timeout=20_000)
+    # The new session got the edited scene: frames of it arrive again.
+    page.wait_for_function(READY + " && window.__fosssim.frames >= 1 && window.__fosssim.step === 0", timeout=20_000)
+    assert page.evaluate("window.__fosssim.positions()[0]") == -3
+    page.click("#play")
+    page.wait_for_function("window.__fosssim.frames > 10", timeout=20_000)
+    assert page.inner_text("#connection") == "connected"
+    saved = page.evaluate("JSON.parse(localStorage.getItem('fosssim.autosave'))")
+    assert saved["scene"]["particles"][0]["px"] == -3
+    page.reload()
+    page.wait_for_selector("#restore:not([hidden])")
+    assert "spring" in page.inner_text("#restore-text")
+    page.screenshot(path=str(shots / "restore-offer.png"))
+    page.click("#restore-yes")
+    page.wait_for_function(READY + " && window.__fosssim.scene.particles[0].px === -3 && window.__fosssim.positions()[0] === -3", timeout=20_000)
