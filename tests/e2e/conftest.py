@@ -16,24 +16,13 @@ Playwright never downloads a browser of its own here.
 from __future__ import annotations
 
 import os
-import shutil
-import socket
-import subprocess
-import sys
-import time
-import urllib.error
-import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
 
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--no-sandbox", "--enable-unsafe-swiftshader", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync"]
-VIEWPORT = {"width": 1280, "height": 800}
-START_TIMEOUT = 60.0  # s: the first start imports numpy/scipy from a cold disk
+from e2e.harness import CHROMIUM, VIEWPORT, Server, launch
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
@@ -50,69 +39,6 @@ def _need_chromium() -> None:
         if os.environ.get("CI"):
             pytest.fail(msg)
         pytest.skip(msg)
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def fosssim_command() -> list[str]:
-    """The installed ``fosssim`` script beside this Python, else the module through it."""
-    script = Path(sys.executable).parent / "fosssim"
-    if script.is_file():
-        return [str(script)]
-    found = shutil.which("fosssim")
-    if found:
-        return [found]
-    return [sys.executable, "-c", "import sys; from fosssim.cli import main; sys.exit(main())"]
-
-
-class Server:
-    """A running ``fosssim serve``; ``url`` answers once it is up."""
-
-    def __init__(self, workspace: Path | None, log: Path):
-        self.port = free_port()
-        self.url = f"http://127.0.0.1:{self.port}/"
-        cmd = fosssim_command() + ["serve", "--no-browser", "--port", str(self.port)]
-        if workspace is not None:
-            cmd.append(str(workspace))
-        self.log = log
-        self._log_file = open(log, "wb")
-        self.proc = subprocess.Popen(cmd, stdout=self._log_file, stderr=subprocess.STDOUT)
-        self._wait_until_up()
-
-    def output(self) -> str:
-        self._log_file.flush()
-        return self.log.read_text(errors="replace")
-
-    def _wait_until_up(self) -> None:
-        deadline = time.monotonic() + START_TIMEOUT
-        while time.monotonic() < deadline:
-            if self.proc.poll() is not None:
-                raise RuntimeError(f"fosssim serve exited with status {self.proc.returncode}:\n"
-                                   + self.output())
-            try:
-                with urllib.request.urlopen(self.url + "api/info", timeout=2) as r:
-                    if r.status == 200:
-                        return
-            except (urllib.error.URLError, ConnectionError, TimeoutError):
-                pass
-            time.sleep(0.1)
-        self.stop()
-        raise RuntimeError(f"fosssim serve did not answer on {self.url} within "
-                           f"{START_TIMEOUT:.0f} s:\n" + self.output())
-
-    def stop(self) -> None:
-        if self.proc.poll() is None:
-            self.proc.terminate()
-            try:
-                self.proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait(timeout=10)
-        self._log_file.close()
 
 
 @pytest.fixture
@@ -139,13 +65,8 @@ def server(server_process: Server) -> str:
 @pytest.fixture(scope="session")
 def browser() -> Iterator[Any]:
     _need_chromium()
-    from playwright.sync_api import sync_playwright
-    with sync_playwright() as pw:
-        b = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True)
-        try:
-            yield b
-        finally:
-            b.close()
+    with launch() as b:
+        yield b
 
 
 @pytest.fixture

@@ -73,6 +73,7 @@ def _listen(host: str, port: int | None) -> socket.socket:
 
 def main(args: argparse.Namespace) -> int:
     import uvicorn
+    from threadpoolctl import threadpool_limits
 
     from fosssim.cli.common import CliError
     from fosssim.server.app import STATIC_DIR, create_app
@@ -94,6 +95,10 @@ def main(args: argparse.Namespace) -> int:
         shown_host = "127.0.0.1"
     url = f"http://{shown_host}:{port}/"
 
+    # One BLAS thread: each tab's simulation has its own thread already, and on a busy
+    # machine OpenBLAS's own threads spin against them (a 20,000-long dot product
+    # took 5-7 ms instead of 4 us on two loaded cores).
+    threadpool_limits(1, user_api="blas")
     app = create_app(workspace)
     config = uvicorn.Config(app, log_level="warning", ws_per_message_deflate=False,
                             lifespan="off")

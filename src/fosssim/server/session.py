@@ -166,6 +166,7 @@ class Session:
             where = ".".join(str(x) for x in first.get("loc", ()))
             await self._error(f"message not understood ({where}: {first['msg']}): {text[:200]}")
             return
+        log.debug("session %x: %s", id(self), msg.type)
         handler = getattr(self, f"_on_{msg.type}")
         await handler(msg)
 
