@@ -57,8 +57,9 @@ def test_speed_steps_per_frame_and_rate(page: Any) -> None:
     page.click("#play")
     page.wait_for_function("window.__fosssim.frames > 10", timeout=20_000)
     page.click("#play")
-    step, frames = page.evaluate("[__fosssim.step, __fosssim.frames]")
-    assert step == 10 * (frames - 1), (step, frames)
+    page.wait_for_timeout(300)  # frames sent before the pause arrived
+    step, frames, shown = page.evaluate("[__fosssim.step, __fosssim.frames, __fosssim.playhead]")
+    assert shown == frames - 1 and step == 10 * shown, (step, frames, shown)
     # 0.1x: one step per frame, 6 frames a second.
     page.evaluate("""() => { const s = document.querySelector('#speed');
         s.value = '0'; s.dispatchEvent(new Event('input', {bubbles: true})); }""")
@@ -89,13 +90,17 @@ def test_plots_follow_the_playhead(page: Any, shots: Path) -> None:
 
 def test_reconnect_keeps_the_edited_scene_and_autosave_restores_it(page: Any, shots: Path) -> None:
     page.wait_for_function(READY, timeout=30_000)
+    page.wait_for_function("window.__fosssim.playing")
+    page.click("#play")  # pause, so that the reloaded scene waits at step 0
     page.locator('input[data-path="particles.0.px"]').fill("-3")
     page.wait_for_function(READY + " && window.__fosssim.positions()[0] === -3", timeout=20_000)
+    received = page.evaluate("window.__fosssim.framesReceived")
     page.evaluate("window.__fosssim.dropConnection()")
     page.wait_for_function("!window.__fosssim.connected")
     page.wait_for_function("window.__fosssim.connected", timeout=20_000)
     # The new session got the edited scene: frames of it arrive again.
-    page.wait_for_function(READY + " && window.__fosssim.frames >= 1 && window.__fosssim.step === 0", timeout=20_000)
+    page.wait_for_function(READY + f" && window.__fosssim.framesReceived > {received} && window.__fosssim.step === 0",
+                           timeout=20_000)
     assert page.evaluate("window.__fosssim.positions()[0]") == -3
     page.click("#play")
     page.wait_for_function("window.__fosssim.frames > 10", timeout=20_000)

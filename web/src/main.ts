@@ -353,7 +353,7 @@ class App {
   }
 
   private async exportPng(): Promise<void> {
-    this.draw();
+    this.draw(true);
     download(await canvasPng(this.canvas), `${this.baseName()}.png`);
   }
 
@@ -425,8 +425,22 @@ class App {
     this.renderer.draw(this.store.positions(k), this.view, paths);
   }
 
-  draw(): void {
+  /** What the last drawn picture showed; an unchanged picture is not drawn again. */
+  private drawnKey = "";
+
+  private pictureKey(editing: boolean): string {
+    const v = this.view;
+    const frame = editing ? -1 : this.playback.index;
+    const first = this.store.count > 0 ? this.store.stepAt(0) : -1;
+    return `${frame}|${first}|${this.store.count > 0 ? this.store.stepAt(Math.min(frame, this.store.count - 1)) : -1}|${v.cx}|${v.cy}|${v.half}|${v.width}|${v.height}|${this.canvas.width}|${this.canvas.height}`;
+  }
+
+  draw(force = false): void {
     const editing = this.editing();
+    const drawingNow = editing ? this.draftDrawing : this.drawing;
+    const key = this.pictureKey(editing);
+    if (!force && key === this.drawnKey && drawingNow === this.uploaded && this.tools.gesture.kind === "none" && !this.recorder && this.overlayClean) return;
+    this.drawnKey = key;
     const drawing = editing ? this.draftDrawing : this.drawing;
     if (drawing && drawing !== this.uploaded) {
       this.renderer.setDrawing(drawing);
@@ -440,8 +454,12 @@ class App {
     const ctx = this.overlayCtx;
     ctx.clearRect(0, 0, this.view.width, this.view.height);
     this.tools.drawOverlay(ctx, editing || (this.playback.index === 0 && !this.playback.playing));
+    this.overlayClean = this.tools.gesture.kind === "none";
     this.firstDrawn = true;
   }
+
+  /** False while the overlay shows a gesture that has just ended (draw once more to clear it). */
+  private overlayClean = true;
 
   /** The Drawing whose arrays are on the GPU now. */
   private uploaded: Drawing | null = null;
@@ -484,6 +502,15 @@ class App {
       loadScene: (scene: Scene, play = true) => app.replaceScene(scene, "benchmark", play),
       fit: () => app.fit(),
       dropConnection: () => app.connection.drop(),
+      /** Mean ms of drawing the shown frame `repeats` times, waiting for the GPU each time. */
+      timeDraw: (repeats = 20) => {
+        const t0 = performance.now();
+        for (let k = 0; k < repeats; k++) {
+          app.draw(true);
+          app.renderer.gl.finish();
+        }
+        return (performance.now() - t0) / repeats;
+      },
       get connected() { return app.connection.open; },
     };
   }

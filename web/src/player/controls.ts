@@ -102,22 +102,31 @@ export class Controls {
     this.host.redraw();
   }
 
-  /** Bring buttons, timeline and read-out up to date (every animation frame). */
+  /**
+   * Bring buttons, timeline and read-out up to date (every animation frame).
+   * Only what changed is written: any write to the page costs a layout.
+   */
   update(): void {
     const count = this.store.count;
     const k = this.playback.index;
-    this.playButton.textContent = this.playback.playing ? "❚❚ Pause" : "▶ Play";
-    this.playButton.setAttribute("aria-pressed", String(this.playback.playing));
+    setText(this.playButton, this.playback.playing ? "❚❚ Pause" : "▶ Play");
+    const pressed = String(this.playback.playing);
+    if (this.playButton.getAttribute("aria-pressed") !== pressed) this.playButton.setAttribute("aria-pressed", pressed);
     const max = String(Math.max(0, count - 1));
     if (this.timeline.max !== max) this.timeline.max = max;
-    if (document.activeElement !== this.timeline || !this.playback.following) this.timeline.value = String(k);
+    const value = String(k);
+    if (this.timeline.value !== value && (document.activeElement !== this.timeline || !this.playback.following)) this.timeline.value = value;
     if (count === 0) {
-      this.readout.textContent = "t = —";
+      setText(this.readout, "t = —");
       return;
     }
     const t = this.store.t.data[k]!;
     const step = this.store.stepAt(k);
     const dropped = this.store.dropped > 0 ? ` (first ${this.store.dropped} frames dropped to save memory)` : "";
-    this.readout.textContent = `t = ${t.toFixed(3)} s of ${this.duration()} · step ${step} · frame ${k + 1}/${count}${dropped}`;
+    setText(this.readout, `t = ${t.toFixed(3)} s of ${this.duration()} · step ${step} · frame ${k + 1}/${count}${dropped}`);
   }
+}
+
+function setText(el: HTMLElement, text: string): void {
+  if (el.textContent !== text) el.textContent = text;
 }

@@ -3,17 +3,25 @@
  * capsules, halfplanes, particle paths. It reads a Drawing (per scene), a
  * frame's positions and the view, and never changes any of them.
  *
- * Positions go to the GPU once per frame as an RG32F texture; discs and
- * capsules fetch their centres and ends from it, so 20,000 edges cost no
- * per-edge work on the CPU.
+ * Positions go to the GPU once per frame, as an RG32F texture (instanced
+ * discs and capsules fetch their centres and ends from it) and as a vertex
+ * buffer. Discs and capsules that are only a few pixels wide on screen are
+ * drawn as point sprites and 1-pixel lines from that buffer instead: the same
+ * picture with a vertex per particle and two per edge, which a software
+ * rasteriser draws several times faster. No per-particle or per-edge work
+ * happens on the CPU.
  */
 
 import type { Drawing, RGB } from "./drawing";
-import { CAPSULE_FS, CAPSULE_VS, DISC_FS, DISC_VS, FLAT_FS, FLAT_VS } from "./shaders";
+import { CAPSULE_FS, CAPSULE_VS, DISC_FS, DISC_VS, FLAT_FS, FLAT_VS, LINE_VS, POINT_FS, POINT_VS } from "./shaders";
 import type { View } from "./view";
 
 /** Thinnest a disc or capsule is drawn, in CSS pixels, so small things stay visible. */
 const MIN_RADIUS_PX = 0.75;
+/** Edges at most this radius on screen (CSS pixels) are drawn as 1-pixel lines. */
+const LINE_RADIUS_PX = 0.75;
+/** Discs up to this diameter on screen (device pixels) are drawn as point sprites. */
+const POINT_DIAMETER_PX = 48;
 const TEX_WIDTH = 2048;
 
 function compile(gl: WebGL2RenderingContext, vs: string, fs: string): WebGLProgram {
@@ -75,28 +83,45 @@ export class Renderer {
   private readonly disc: WebGLProgram;
   private readonly capsule: WebGLProgram;
   private readonly flat: WebGLProgram;
-  private readonly u: { disc: Uniforms; capsule: Uniforms; flat: Uniforms };
+  private readonly point: WebGLProgram;
+  private readonly line: WebGLProgram;
+  private readonly u: { disc: Uniforms; capsule: Uniforms; flat: Uniforms; point: Uniforms & { pixelsPerUnit: WebGLUniformLocation | null }; line: Uniforms };
+  private readonly pointVao: WebGLVertexArrayObject;
+  private readonly lineVao: WebGLVertexArrayObject;
+  private readonly maxPointSize: number;
+  private maxRadius = 0;
+  private maxEdgeRadius = 0;
+  private oneEdgeColor = true;
   private readonly discVao: WebGLVertexArrayObject;
   private readonly capsuleVao: WebGLVertexArrayObject;
   private readonly flatVao: WebGLVertexArrayObject;
-  private readonly buffers: Record<"discCorner" | "capCorner" | "radii" | "colors" | "ends" | "edgeRadii" | "edgeColors" | "flat", WebGLBuffer>;
+  private readonly buffers: Record<"discCorner" | "capCorner" | "radii" | "colors" | "ends" | "edgeRadii" | "edgeColors" | "flat" | "positions" | "lineIndices", WebGLBuffer>;
   private readonly texture: WebGLTexture;
   private staging = new Float32Array(0);
   private texHeight = 0;
   private drawing: Drawing | null = null;
 
   constructor(readonly canvas: HTMLCanvasElement) {
-    const gl = canvas.getContext("webgl2", { antialias: false, alpha: false, preserveDrawingBuffer: true });
+    const gl = canvas.getContext("webgl2", { antialias: false, alpha: false, preserveDrawingBuffer: false });
     if (!gl) throw new Error("this browser has no WebGL2; the player needs it");
     this.gl = gl;
     this.disc = compile(gl, DISC_VS, DISC_FS);
     this.capsule = compile(gl, CAPSULE_VS, CAPSULE_FS);
     this.flat = compile(gl, FLAT_VS, FLAT_FS);
-    this.u = { disc: uniforms(gl, this.disc), capsule: uniforms(gl, this.capsule), flat: uniforms(gl, this.flat) };
+    this.point = compile(gl, POINT_VS, POINT_FS);
+    this.line = compile(gl, LINE_VS, FLAT_FS);
+    this.u = {
+      disc: uniforms(gl, this.disc), capsule: uniforms(gl, this.capsule), flat: uniforms(gl, this.flat),
+      point: { ...uniforms(gl, this.point), pixelsPerUnit: gl.getUniformLocation(this.point, "pixelsPerUnit") },
+      line: uniforms(gl, this.line),
+    };
+    const range = gl.getParameter(gl.ALIASED_POINT_SIZE_RANGE) as Float32Array;
+    this.maxPointSize = Math.min(POINT_DIAMETER_PX, range[1] ?? 1);
     const buffer = () => gl.createBuffer()!;
     this.buffers = {
       discCorner: buffer(), capCorner: buffer(), radii: buffer(), colors: buffer(),
       ends: buffer(), edgeRadii: buffer(), edgeColors: buffer(), flat: buffer(),
+      positions: buffer(), lineIndices: buffer(),
     };
     gl.bindBuffer(gl.ARRAY_BUFFER, this.buffers.discCorner);
     gl.bufferData(gl.ARRAY_BUFFER, new Float32Array([-1, -1, 1, -1, -1, 1, 1, 1]), gl.STATIC_DRAW);
@@ -122,6 +147,17 @@ export class Renderer {
     this.flatVao = gl.createVertexArray()!;
     gl.bindVertexArray(this.flatVao);
     this.attribute(0, this.buffers.flat, 2, 0);
+
+    this.pointVao = gl.createVertexArray()!;
+    gl.bindVertexArray(this.pointVao);
+    this.attribute(0, this.buffers.positions, 2, 0);
+    this.attribute(1, this.buffers.radii, 1, 0);
+    this.attribute(2, this.buffers.colors, 3, 0);
+
+    this.lineVao = gl.createVertexArray()!;
+    gl.bindVertexArray(this.lineVao);
+    this.attribute(0, this.buffers.positions, 2, 0);
+    gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, this.buffers.lineIndices);
     gl.bindVertexArray(null);
 
     this.texture = gl.createTexture()!;
@@ -153,6 +189,15 @@ export class Renderer {
     upload(this.buffers.ends, drawing.edges);
     upload(this.buffers.edgeRadii, drawing.edgeRadii);
     upload(this.buffers.edgeColors, drawing.edgeColors);
+    upload(this.buffers.positions, new Float32Array(2 * drawing.n));
+    gl.bindVertexArray(this.lineVao);
+    gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, drawing.edges, gl.STATIC_DRAW);
+    gl.bindVertexArray(null);
+    this.maxRadius = drawing.radii.reduce((a, b) => Math.max(a, b), 0);
+    this.maxEdgeRadius = drawing.edgeRadii.reduce((a, b) => Math.max(a, b), 0);
+    // Lines are drawn in one colour: only when every edge has the same.
+    const c = drawing.edgeColors;
+    this.oneEdgeColor = c.every((v, k) => v === c[k % 3]);
     const width = Math.max(1, Math.min(TEX_WIDTH, drawing.n));
     this.texHeight = Math.max(1, Math.ceil(drawing.n / width));
     this.staging = new Float32Array(2 * width * this.texHeight);
@@ -194,23 +239,52 @@ export class Renderer {
     });
 
     if (d.n === 0) return;
-    const width = Math.max(1, Math.min(TEX_WIDTH, d.n));
-    this.staging.set(positions.subarray(0, Math.min(positions.length, 2 * d.n)));
-    gl.activeTexture(gl.TEXTURE0);
-    gl.bindTexture(gl.TEXTURE_2D, this.texture);
-    gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, width, this.texHeight, gl.RG, gl.FLOAT, this.staging);
+    const n = d.n;
+    const xy = positions.subarray(0, Math.min(positions.length, 2 * n));
+    const scale = view.scale;
+    const dpr = this.canvas.width / Math.max(1, view.width);
+    const asLines = this.oneEdgeColor && this.maxEdgeRadius * scale <= LINE_RADIUS_PX;
+    const asPoints = 2 * Math.max(this.maxRadius, minRadius) * scale * dpr + 1 <= this.maxPointSize;
+    if (asLines || asPoints) {
+      gl.bindBuffer(gl.ARRAY_BUFFER, this.buffers.positions);
+      gl.bufferSubData(gl.ARRAY_BUFFER, 0, xy);
+    }
+    const width = Math.max(1, Math.min(TEX_WIDTH, n));
+    if (!asLines || !asPoints) {
+      this.staging.set(xy);
+      gl.activeTexture(gl.TEXTURE0);
+      gl.bindTexture(gl.TEXTURE_2D, this.texture);
+      gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, width, this.texHeight, gl.RG, gl.FLOAT, this.staging);
+    }
 
     const edgeCount = d.edges.length / 2;
-    if (edgeCount > 0) {
+    if (edgeCount > 0 && asLines) {
+      // Thin edges: lines in the first edge's colour (per-edge colours need capsules).
+      const c = d.edgeColors;
+      gl.useProgram(this.line);
+      gl.uniformMatrix3fv(this.u.line.toClip, false, toClip);
+      gl.uniform4f(this.u.line.color, c[0]!, c[1]!, c[2]!, 1);
+      gl.bindVertexArray(this.lineVao);
+      gl.drawElements(gl.LINES, 2 * edgeCount, gl.UNSIGNED_INT, 0);
+    } else if (edgeCount > 0) {
       gl.useProgram(this.capsule);
       this.setCommon(this.u.capsule, toClip, minRadius, width);
       gl.bindVertexArray(this.capsuleVao);
       gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, edgeCount);
     }
-    gl.useProgram(this.disc);
-    this.setCommon(this.u.disc, toClip, minRadius, width);
-    gl.bindVertexArray(this.discVao);
-    gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, d.n);
+    if (asPoints) {
+      gl.useProgram(this.point);
+      gl.uniformMatrix3fv(this.u.point.toClip, false, toClip);
+      gl.uniform1f(this.u.point.minRadius, minRadius);
+      gl.uniform1f(this.u.point.pixelsPerUnit, scale * dpr);
+      gl.bindVertexArray(this.pointVao);
+      gl.drawArrays(gl.POINTS, 0, n);
+    } else {
+      gl.useProgram(this.disc);
+      this.setCommon(this.u.disc, toClip, minRadius, width);
+      gl.bindVertexArray(this.discVao);
+      gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, n);
+    }
     gl.bindVertexArray(null);
   }
 

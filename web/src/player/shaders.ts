@@ -100,3 +100,45 @@ precision highp float;
 uniform vec4 color;
 out vec4 outColor;
 void main() { outColor = color; }`;
+
+/**
+ * Small discs as point sprites: one vertex per particle instead of an
+ * instanced quad (far fewer triangles for a software rasteriser).
+ */
+export const POINT_VS = `#version 300 es
+layout(location = 0) in vec2 position;
+layout(location = 1) in float radius;
+layout(location = 2) in vec3 color;
+uniform mat3 toClip;
+uniform float pixelsPerUnit;   // device pixels per scene unit
+uniform float minRadius;
+out vec3 vColor;
+out float sizePx;
+void main() {
+  vColor = color;
+  sizePx = 2.0 * max(radius, minRadius) * pixelsPerUnit + 1.0;
+  gl_PointSize = sizePx;
+  vec3 p = toClip * vec3(position, 1.0);
+  gl_Position = vec4(p.xy, 0.0, 1.0);
+}`;
+
+export const POINT_FS = `#version 300 es
+precision highp float;
+in vec3 vColor;
+in float sizePx;
+out vec4 outColor;
+void main() {
+  float d = length(gl_PointCoord * 2.0 - 1.0) * sizePx * 0.5;  // pixels from the centre
+  float alpha = clamp(sizePx * 0.5 - 0.5 - d + 0.5, 0.0, 1.0);
+  if (alpha <= 0.0) discard;
+  outColor = vec4(vColor, alpha);
+}`;
+
+/** Thin edges as 1-pixel lines: two vertices per edge, drawn by index. */
+export const LINE_VS = `#version 300 es
+layout(location = 0) in vec2 position;
+uniform mat3 toClip;
+void main() {
+  vec3 p = toClip * vec3(position, 1.0);
+  gl_Position = vec4(p.xy, 0.0, 1.0);
+}`;
