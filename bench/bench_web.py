@@ -63,12 +63,13 @@ def measure(page: Any, seconds: float) -> dict[str, float]:
 
 
 def wait_playing(page: Any, n: int, timeout_s: float = 600.0) -> None:
+    """Until the page shows frames of an ``n``-particle scene past step 0 and more arrive."""
+    opts = {"timeout": timeout_s * 1000, "polling": 250}
     page.wait_for_function(
-        f"window.__fosssim && window.__fosssim.ready && window.__fosssim.positions().length"
-        f" === {2 * n} && window.__fosssim.playing", timeout=timeout_s * 1000)
+        f"window.__fosssim && window.__fosssim.positions().length === {2 * n}"
+        " && window.__fosssim.step > 0", **opts)
     start = page.evaluate("window.__fosssim.framesReceived")
-    page.wait_for_function(f"window.__fosssim.framesReceived > {start + 10}",
-                           timeout=timeout_s * 1000)
+    page.wait_for_function(f"window.__fosssim.framesReceived > {start + 10}", **opts)
 
 
 def stepping_rate(scene: Any, steps: int = 100) -> float:

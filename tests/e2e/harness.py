@@ -95,3 +95,28 @@ def launch() -> Iterator[Any]:
             yield b
         finally:
             b.close()
+
+
+# The browser decodes the PNG (no image library needed here) and hands back its RGBA bytes.
+_DECODE_PNG = """async (png) => {
+  const img = new Image();
+  img.src = "data:image/png;base64," + png;
+  await img.decode();
+  const c = document.createElement("canvas");
+  c.width = img.width; c.height = img.height;
+  const g = c.getContext("2d");
+  g.drawImage(img, 0, 0);
+  const d = g.getImageData(0, 0, img.width, img.height).data;
+  let s = "";
+  for (let i = 0; i < d.length; i += 0x8000) s += String.fromCharCode(...d.subarray(i, i + 0x8000));
+  return [img.width, img.height, btoa(s)];
+}"""
+
+
+def decode_png(page: Any, png: bytes) -> Any:
+    """The pixels of a screenshot as a numpy array of shape (height, width, 3), uint8 RGB."""
+    import base64
+
+    import numpy as np
+    w, h, data = page.evaluate(_DECODE_PNG, base64.b64encode(png).decode())
+    return np.frombuffer(base64.b64decode(data), dtype=np.uint8).reshape(h, w, 4)[:, :, :3]

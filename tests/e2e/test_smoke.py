@@ -2,24 +2,12 @@
 
 from __future__ import annotations
 
-import base64
 from pathlib import Path
 from typing import Any
 
-# Count the distinct colours of a rectangle of a PNG, decoded by the browser itself.
-_COLOURS = """async ([png, x, y, w, h]) => {
-  const img = new Image();
-  img.src = "data:image/png;base64," + png;
-  await img.decode();
-  const c = document.createElement("canvas");
-  c.width = img.width; c.height = img.height;
-  const g = c.getContext("2d");
-  g.drawImage(img, 0, 0);
-  const d = g.getImageData(x, y, w, h).data;
-  const seen = new Set();
-  for (let i = 0; i < d.length; i += 4) seen.add((d[i] << 16) | (d[i + 1] << 8) | d[i + 2]);
-  return [img.width, img.height, seen.size];
-}"""
+import numpy as np
+
+from e2e.harness import decode_png
 
 
 def test_first_demo_plays_on_load(page: Any, shots: Path) -> None:
@@ -40,9 +28,10 @@ def test_first_demo_plays_on_load(page: Any, shots: Path) -> None:
         sx, sy = page.evaluate(f"window.__fosssim.worldToScreen({xy[2 * k]}, {xy[2 * k + 1]})")
         assert 0 <= sx <= box["width"] and 0 <= sy <= box["height"], (k, sx, sy, box)
     shot = shots / "first-demo-playing.png"
-    png = page.screenshot(path=str(shot))
-    rect = [int(box["x"]), int(box["y"]), int(box["width"]), int(box["height"])]
-    w, h, colours = page.evaluate(_COLOURS, [base64.b64encode(png).decode()] + rect)
-    assert (w, h) == (1280, 800)
-    assert colours > 2, "the canvas is blank"  # background alone, or one flat colour
+    pixels = decode_png(page, page.screenshot(path=str(shot)))
+    assert pixels.shape == (800, 1280, 3)
+    x, y, w, h = (int(box[k]) for k in ("x", "y", "width", "height"))
+    canvas = pixels[y:y + h, x:x + w].reshape(-1, 3)
+    colours = np.unique(canvas, axis=0)
+    assert len(colours) > 2, "the canvas is blank"  # background alone, or one flat colour
     print(f"screenshot: {shot}")

@@ -267,12 +267,14 @@ class Session:
                 spf = self.steps_per_frame
                 if not await self._run_batch(min(spf, left), spf):
                     return
-                next_tick += 1.0 / self.fps
+                period = 1.0 / self.fps
+                next_tick += period
                 delay = next_tick - time.perf_counter()
                 if delay > 0:
                     await asyncio.sleep(delay)
-                else:  # behind: do not try to catch up with a burst
-                    next_tick = time.perf_counter()
+                else:
+                    if delay < -period:  # far behind: start afresh rather than burst
+                        next_tick = time.perf_counter()
                     await asyncio.sleep(0)
         except Exception:
             if not self.closed:
