@@ -113,3 +113,68 @@ def test_reconnect_keeps_the_edited_scene_and_autosave_restores_it(page: Any, sh
     page.screenshot(path=str(shots / "restore-offer.png"))
     page.click("#restore-yes")
     page.wait_for_function(READY + " && window.__fosssim.scene.particles[0].px === -3 && window.__fosssim.positions()[0] === -3", timeout=20_000)
+
+
+_PIXELS = """async ([png, points]) => {
+  const img = new Image();
+  img.src = "data:image/png;base64," + png;
+  await img.decode();
+  const c = document.createElement("canvas");
+  c.width = img.width; c.height = img.height;
+  const g = c.getContext("2d");
+  g.drawImage(img, 0, 0);
+  return points.map(([x, y]) => Array.from(g.getImageData(Math.round(x), Math.round(y), 1, 1).data.slice(0, 3)));
+}"""
+
+
+def test_scene_colours_capsules_halfplanes_and_paths(page: Any, shots: Path) -> None:
+    import base64
+
+    import numpy as np
+
+    scene = {
+        "description": "drawing check", "duration": 1.0, "integrator": {"type": "symplectic-euler", "dt": 0.01},
+        "viewport": {"cx": 0, "cy": 0, "size": 5}, "backgroundcolor": {"r": 0.9, "g": 0.9, "b": 0.8},
+        "particles": [
+            {"m": 1, "px": -3, "py": 0, "vx": 0, "vy": 0, "fixed": True, "radius": 1},
+            {"m": 1, "px": 3, "py": 0, "vx": 0, "vy": 0, "fixed": True, "radius": 0.5},
+            {"m": 1, "px": 0, "py": 3, "vx": 1, "vy": 0, "fixed": False, "radius": 0.2},
+        ],
+        "edges": [{"i": 0, "j": 1, "radius": 0.3}],
+        "halfplanes": [{"px": 0, "py": -3, "nx": 0, "ny": 1}],
+        "particlecolors": [{"i": 0, "r": 1, "g": 0, "b": 0}],
+        "edgecolors": [{"i": 0, "r": 0, "g": 0, "b": 1}],
+        "particlepaths": [{"i": 2, "duration": 1.0, "r": 0, "g": 0.6, "b": 0}],
+    }
+    page.wait_for_function("window.__fosssim && window.__fosssim.ready", timeout=30_000)
+    page.evaluate("(s) => window.__fosssim.loadScene(s, true)", scene)
+    page.wait_for_function("window.__fosssim.ready && window.__fosssim.step >= 100", timeout=30_000)
+    page.wait_for_timeout(300)
+    assert page.evaluate("window.__fosssim.view.half") == 5  # the scene's viewport
+
+    def at(x: float, y: float) -> list[float]:
+        return page.evaluate(f"window.__fosssim.worldToScreen({x}, {y})")
+
+    points = {
+        "particle 0 (red)": at(-3, 0), "particle 1 (default)": at(3, 0), "edge (blue capsule)": at(0, 0.2),
+        "beside the edge": at(0, 0.45), "inside the halfplane": at(0, -4), "background": at(0, 2),
+        "halfplane line": at(0, -3.01),
+    }
+    px, py = at(0.5, 3)  # the path is a 1-pixel line strip: look one pixel either side
+    points.update({f"path {dy}": [px, py + dy] for dy in (-1, 0, 1)})
+    png = page.locator("#view").screenshot(path=str(shots / "drawing-check.png"))
+    rgb = dict(zip(points, np.array(page.evaluate(_PIXELS, [base64.b64encode(png).decode(), list(points.values())]), dtype=float)))
+    bg = np.array([0.9, 0.9, 0.8]) * 255
+
+    def near(name: str, want: Any, tol: float = 14) -> None:
+        assert np.abs(rgb[name] - np.asarray(want, dtype=float)).max() < tol, (name, rgb[name], want)
+
+    near("particle 0 (red)", [255, 0, 0])
+    near("particle 1 (default)", np.array([0.651, 0.294, 0.0]) * 255)
+    near("edge (blue capsule)", [0, 0, 255])
+    near("beside the edge", bg)
+    near("background", bg)
+    near("inside the halfplane", bg * (1 - 0.18))  # the solid side, shaded in its colour
+    near("halfplane line", [0, 0, 0], tol=40)
+    green = np.array([0, 153, 0])
+    assert min(np.abs(rgb[f"path {dy}"] - green).max() for dy in (-1, 0, 1)) < 60, [rgb[f"path {dy}"] for dy in (-1, 0, 1)]

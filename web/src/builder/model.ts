@@ -57,7 +57,7 @@ export class SceneEditor {
     scene: Scene,
     private forceTypes: ForceType[] = [],
   ) {
-    this.scene = structuredClone(scene);
+    this.scene = { ...emptyScene(), ...structuredClone(scene) };
     this.recheck();
   }
 
@@ -159,9 +159,12 @@ export class SceneEditor {
     return this.valid ? structuredClone(this.scene) : null;
   }
 
-  /** Replace the whole scene (opened file, gallery): forgets every bad field. */
-  replace(scene: Scene): void {
-    this.scene = structuredClone(scene);
+  /**
+   * Replace the whole scene (opened file, gallery): forgets every bad field.
+   * Lists and settings the scene leaves out get the defaults.
+   */
+  replace(scene: Partial<Scene>): void {
+    this.scene = { ...emptyScene(), ...structuredClone(scene) };
     this.errors.clear();
     this.changed(true);
   }
