@@ -4,28 +4,19 @@ direct manipulation on the canvas."""
 
 from __future__ import annotations
 
-import base64
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from e2e.harness import decode_png
 from fosssim.io.json import scene_from_dict
 from fosssim.simulation import Simulation
 
 READY = "window.__fosssim && window.__fosssim.ready"
 
 # RGB (0-255) of the pixels at the given canvas points of a PNG, decoded by the browser.
-_PIXELS = """async ([png, points]) => {
-  const img = new Image();
-  img.src = "data:image/png;base64," + png;
-  await img.decode();
-  const c = document.createElement("canvas");
-  c.width = img.width; c.height = img.height;
-  const g = c.getContext("2d");
-  g.drawImage(img, 0, 0);
-  return points.map(([x, y]) => Array.from(g.getImageData(Math.round(x), Math.round(y), 1, 1).data.slice(0, 3)));
-}"""
+
 
 PARTICLE_RGB = np.array([0.651, 0.294, 0.0]) * 255
 
@@ -51,8 +42,9 @@ def shown(page: Any) -> tuple[int, np.ndarray]:
 
 
 def pixels(page: Any, shot: Path, points: list[tuple[float, float]]) -> np.ndarray:
-    png = page.locator("#view").screenshot(path=str(shot))
-    return np.array(page.evaluate(_PIXELS, [base64.b64encode(png).decode(), points]), dtype=float)
+    """RGB (0-255) of the canvas at the given canvas points, from a screenshot saved to ``shot``."""
+    image = decode_png(page, page.locator("#view").screenshot(path=str(shot)))
+    return np.array([image[int(round(y)), int(round(x))] for x, y in points], dtype=float)
 
 
 def new_empty_scene(page: Any) -> None:

@@ -115,22 +115,13 @@ def test_reconnect_keeps_the_edited_scene_and_autosave_restores_it(page: Any, sh
     page.wait_for_function(READY + " && window.__fosssim.scene.particles[0].px === -3 && window.__fosssim.positions()[0] === -3", timeout=20_000)
 
 
-_PIXELS = """async ([png, points]) => {
-  const img = new Image();
-  img.src = "data:image/png;base64," + png;
-  await img.decode();
-  const c = document.createElement("canvas");
-  c.width = img.width; c.height = img.height;
-  const g = c.getContext("2d");
-  g.drawImage(img, 0, 0);
-  return points.map(([x, y]) => Array.from(g.getImageData(Math.round(x), Math.round(y), 1, 1).data.slice(0, 3)));
-}"""
+
 
 
 def test_scene_colours_capsules_halfplanes_and_paths(page: Any, shots: Path) -> None:
-    import base64
-
     import numpy as np
+
+    from e2e.harness import decode_png
 
     scene = {
         "description": "drawing check", "duration": 1.0, "integrator": {"type": "symplectic-euler", "dt": 0.01},
@@ -163,7 +154,8 @@ def test_scene_colours_capsules_halfplanes_and_paths(page: Any, shots: Path) -> 
     px, py = at(0.5, 3)  # the path is a 1-pixel line strip: look one pixel either side
     points.update({f"path {dy}": [px, py + dy] for dy in (-1, 0, 1)})
     png = page.locator("#view").screenshot(path=str(shots / "drawing-check.png"))
-    rgb = dict(zip(points, np.array(page.evaluate(_PIXELS, [base64.b64encode(png).decode(), list(points.values())]), dtype=float)))
+    image = decode_png(page, png)
+    rgb = {name: image[int(round(y)), int(round(x))].astype(float) for name, (x, y) in points.items()}
     bg = np.array([0.9, 0.9, 0.8]) * 255
 
     def near(name: str, want: Any, tol: float = 14) -> None:

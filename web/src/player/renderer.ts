@@ -13,7 +13,7 @@
  */
 
 import type { Drawing, RGB } from "./drawing";
-import { CAPSULE_FS, CAPSULE_VS, DISC_FS, DISC_VS, FLAT_FS, FLAT_VS, LINE_VS, POINT_FS, POINT_VS } from "./shaders";
+import { CAPSULE_FS, CAPSULE_VS, DISC_FS, DISC_VS, FLAT_FS, FLAT_VS, POINT_FS, POINT_VS } from "./shaders";
 import type { View } from "./view";
 
 /** Thinnest a disc or capsule is drawn, in CSS pixels, so small things stay visible. */
@@ -109,7 +109,8 @@ export class Renderer {
     this.capsule = compile(gl, CAPSULE_VS, CAPSULE_FS);
     this.flat = compile(gl, FLAT_VS, FLAT_FS);
     this.point = compile(gl, POINT_VS, POINT_FS);
-    this.line = compile(gl, LINE_VS, FLAT_FS);
+    // Thin edges: the flat program on the positions buffer, drawn by edge index.
+    this.line = compile(gl, FLAT_VS, FLAT_FS);
     this.u = {
       disc: uniforms(gl, this.disc), capsule: uniforms(gl, this.capsule), flat: uniforms(gl, this.flat),
       point: { ...uniforms(gl, this.point), pixelsPerUnit: gl.getUniformLocation(this.point, "pixelsPerUnit") },

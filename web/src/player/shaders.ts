@@ -134,11 +134,3 @@ void main() {
   outColor = vec4(vColor, alpha);
 }`;
 
-/** Thin edges as 1-pixel lines: two vertices per edge, drawn by index. */
-export const LINE_VS = `#version 300 es
-layout(location = 0) in vec2 position;
-uniform mat3 toClip;
-void main() {
-  vec3 p = toClip * vec3(position, 1.0);
-  gl_Position = vec4(p.xy, 0.0, 1.0);
-}`;
