@@ -158,8 +158,9 @@ def test_reset_goes_back_to_frame_zero(sock: Socket) -> None:
 
 def test_blow_up_pauses_with_an_error_and_keeps_the_scene(sock: Socket) -> None:
     scene = spring()
-    scene["integrator"] = {"type": "explicit-euler", "dt": 0.5}
-    scene["forces"][0]["k"] = 1e6
+    # Explicit Euler grows this spring's energy about 8x a step: float32 overflows near step 80.
+    scene["integrator"] = {"type": "explicit-euler", "dt": 0.02}
+    scene["forces"][0]["k"] = 1e4
     scene["duration"] = 1000.0
     sock.load(scene)
     sock.send(type="speed", steps_per_frame=50)
@@ -177,6 +178,17 @@ def test_blow_up_pauses_with_an_error_and_keeps_the_scene(sock: Socket) -> None:
     assert m["type"] == "error" and "NaN" in m["message"], m
     state = sock.json()
     assert state["type"] == "state" and state["playing"] is False and state["step"] > last
+    # Stepping on, one frame per step: the frames before the failing step all arrive.
+    sock.send(type="reset")
+    sock.frame(), sock.json()
+    sock.send(type="speed", steps_per_frame=1)
+    sock.send(type="step", count=10_000)
+    steps = []
+    while isinstance(m := sock.receive(), Frame):
+        steps.append(m.step)
+    assert m["type"] == "error"
+    assert steps == list(range(1, len(steps) + 1)) and len(steps) > 50
+    assert sock.json()["step"] == len(steps) + 1
     sock.send(type="reset")
     assert sock.frame().step == 0
     assert sock.json()["step"] == 0

@@ -17,7 +17,7 @@ COMMANDS = ["run", "grade", "convert", "demo", "serve"]
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="fosssim",
-        description="FOSSSim: run, grade and convert 2D particle-system scenes.",
+        description="FOSSSim: run, grade, convert and play (in the browser) 2D particle-system scenes.",
         epilog="Run 'fosssim COMMAND --help' for a command's options and examples.",
     )
     from fosssim import __version__

@@ -42,7 +42,14 @@ _FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 class SimulationFailed(RuntimeError):
-    """A step could not be taken; the message says why, for the page."""
+    """A step could not be taken; the message says why, for the page.
+
+    ``frames`` are those of the steps taken before it, still to be sent.
+    """
+
+    def __init__(self, message: str, frames: list[bytes] | None = None):
+        super().__init__(message)
+        self.frames = frames or []
 
 
 class Stepper(Protocol):
@@ -91,6 +98,14 @@ class LocalStepper:
 
     def advance(self, steps: int, every: int) -> list[bytes]:
         frames: list[bytes] = []
+        try:
+            self._advance(steps, every, frames)
+        except SimulationFailed as exc:
+            exc.frames = frames
+            raise
+        return frames
+
+    def _advance(self, steps: int, every: int, frames: list[bytes]) -> None:
         for k in range(1, steps + 1):
             try:
                 # Overflow is found below, after the step, and told to the page once.
@@ -108,7 +123,6 @@ class LocalStepper:
                     f"(t = {self.sim.t:g}); try a smaller dt or another integrator")
             if k % every == 0 or k == steps:
                 frames.append(self.frame())
-        return frames
 
     def reset(self) -> None:
         self.sim.reset()
@@ -210,7 +224,11 @@ class Session:
         await self._stop_activity()
         stepper = self.stepper
         assert stepper is not None
-        await self._send_frames([await self._in_worker(lambda: (stepper.reset(), stepper.frame())[1])])
+        def reset() -> bytes:
+            stepper.reset()
+            return stepper.frame()
+
+        await self._send_frames([await self._in_worker(reset)])
         await self._state()
 
     async def _on_speed(self, msg: P.SpeedMessage) -> None:
@@ -247,6 +265,7 @@ class Session:
             frames = await self._in_worker(lambda: stepper.advance(steps, every))
         except (SimulationFailed, SceneError) as exc:
             self.playing = False
+            await self._send_frames(getattr(exc, "frames", []))
             await self._error(str(exc))
             await self._state()
             return False
