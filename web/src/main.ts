@@ -186,13 +186,19 @@ class App {
         this.playback.loaded();
         this.clearProblems();
         break;
-      case "problems":
+      case "problems": {
         this.pendingLoad = false;
-        this.showProblems(m.problems.map((p) => {
+        const atFields = new Map<string, string>();
+        const lines = m.problems.map((p) => {
           const path = problemPath(p, this.editor.scene);
+          if (path) atFields.set(path, p.message);
           return describeProblem(p) + (path ? ` (field ${path})` : "");
-        }), "The server refused this scene; the last valid scene keeps playing");
+        });
+        this.editor.setServerErrors(atFields);
+        this.forms.refreshErrors();
+        this.showProblems(lines, "The server refused this scene; the last valid scene keeps playing");
         break;
+      }
       case "state":
         // The server stops by itself at the end of the scene's duration; other
         // `state`s (after load, pause) answer the page's own requests.
@@ -410,7 +416,7 @@ class App {
   }
 
   fit(): void {
-    this.view.set(fitView(this.editor.scene.viewport, this.shownPositions(), this.editor.scene.particles));
+    this.view.set(fitView(this.editor.scene.viewport, this.shownPositions(), this.editor.scene.particles, this.view.width / this.view.height));
   }
 
   /** The positions drawn now: the draft's while an edit is on its way, else the playhead's frame. */

@@ -102,6 +102,15 @@ describe("SceneEditor", () => {
     expect(ed.scene.forces[k]).toEqual({ type: "springforce", edge: 0, k: 0, l0: 0, b: 0 });
   });
 
+  it("shows the server's problems at their fields until the next edit", () => {
+    const ed = example();
+    ed.setServerErrors(new Map([["particles.1.radius", "radius must be >= 0"]]));
+    expect(ed.message("particles.1.radius")).toBe("radius must be >= 0");
+    expect(ed.valid).toBe(true); // still sendable once fixed elsewhere
+    ed.setField("particles.1.radius", "0.5");
+    expect(ed.message("particles.1.radius")).toBeNull();
+  });
+
   it("notifies listeners, saying whether the lists changed", () => {
     const ed = example();
     const seen: boolean[] = [];

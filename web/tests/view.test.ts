@@ -1,4 +1,5 @@
 import { describe, expect, it } from "vitest";
+import { hitTest } from "../src/builder/canvas";
 import { View, fitView } from "../src/player/view";
 import type { Particle } from "../src/protocol";
 
@@ -58,5 +59,25 @@ describe("fitView", () => {
     expect(f.cx).toBe(0);
     expect(f.cy).toBe(0);
     expect(f.half).toBeCloseTo(5 * 1.1);
+  });
+  it("uses the room a wide or tall canvas has across", () => {
+    expect(fitView(null, [-4, 0, 4, 0], [p(1), p(1)], 2).half).toBeCloseTo(2.5 * 1.1);
+    expect(fitView(null, [0, -4, 0, 4], [p(1), p(1)], 0.5).half).toBeCloseTo(2.5 * 1.1);
+    expect(fitView(null, [0, -4, 0, 4], [p(1), p(1)], 2).half).toBeCloseTo(5 * 1.1);
+  });
+});
+
+describe("hitTest", () => {
+  it("finds the particle under the pointer and whether it is its centre", () => {
+    const v = view(); // 100 px per unit
+    const xy = [1, 2, 2, 2];
+    const radii = [0.2, 0.05];
+    const [sx, sy] = v.worldToScreen(1, 2);
+    expect(hitTest(v, xy, radii, sx, sy)).toEqual({ particle: 0, centre: true });
+    expect(hitTest(v, xy, radii, sx + 15, sy)).toEqual({ particle: 0, centre: false });
+    expect(hitTest(v, xy, radii, sx + 25, sy)).toEqual({ particle: -1, centre: false });
+    // A tiny particle is still hit within 8 px.
+    const [tx, ty] = v.worldToScreen(2, 2);
+    expect(hitTest(v, xy, radii, tx + 7, ty).particle).toBe(1);
   });
 });

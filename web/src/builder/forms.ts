@@ -63,7 +63,7 @@ export class BuilderForms {
       const slot = input.parentElement?.querySelector<HTMLElement>(".field-msg");
       if (slot) slot.textContent = msg ?? "";
     }
-    const count = this.editor.errors.size + this.editor.crossErrors.size;
+    const count = this.editor.errors.size + this.editor.crossErrors.size + this.editor.serverErrors.size;
     const status = this.root.querySelector<HTMLElement>(".builder-status");
     if (status) {
       status.textContent = count === 0 ? "Scene is valid: edits play at once." : `${count} field${count > 1 ? "s need" : " needs"} fixing; the last valid scene keeps playing.`;

@@ -51,6 +51,8 @@ export class SceneEditor {
   readonly errors = new Map<string, FieldError>();
   /** Cross-field problems (edge with one particle twice, zero normal), by field path. */
   readonly crossErrors = new Map<string, string>();
+  /** Problems the server found in the scene last sent, by field path, until the next edit. */
+  readonly serverErrors = new Map<string, string>();
   private readonly listeners: Listener[] = [];
 
   constructor(
@@ -70,6 +72,7 @@ export class SceneEditor {
   }
 
   private changed(structural: boolean): void {
+    this.serverErrors.clear();
     this.recheck();
     for (const l of this.listeners) l(structural);
   }
@@ -117,7 +120,13 @@ export class SceneEditor {
 
   /** The message shown at a field, or null when it is fine. */
   message(path: string): string | null {
-    return this.errors.get(path)?.message ?? this.crossErrors.get(path) ?? null;
+    return this.errors.get(path)?.message ?? this.crossErrors.get(path) ?? this.serverErrors.get(path) ?? null;
+  }
+
+  /** Show the server's problems with the scene at their fields (kept until the next edit). */
+  setServerErrors(byPath: Map<string, string>): void {
+    this.serverErrors.clear();
+    for (const [k, v] of byPath) this.serverErrors.set(k, v);
   }
 
   /** Type into a field: a good value goes into the scene, a bad one is kept with its message. */

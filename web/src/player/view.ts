@@ -82,9 +82,10 @@ export class View {
 
 /**
  * The view "fit view" goes to: the scene's viewport when it has one, else the
- * bounding box of the particles (with their radii) and a 10% margin.
+ * bounding box of the particles (with their radii) and a 10% margin, on a
+ * canvas of `aspect` = width / height.
  */
-export function fitView(viewport: Viewport | null, positions: ArrayLike<number>, particles: Particle[]): ViewState {
+export function fitView(viewport: Viewport | null, positions: ArrayLike<number>, particles: Particle[], aspect = 1): ViewState {
   if (viewport) return { cx: viewport.cx, cy: viewport.cy, half: viewport.size > 0 ? viewport.size : 1 };
   const n = Math.floor(positions.length / 2);
   if (n === 0) return { cx: 0, cy: 0, half: 5 };
@@ -103,6 +104,9 @@ export function fitView(viewport: Viewport | null, positions: ArrayLike<number>,
     maxY = Math.max(maxY, y + r);
   }
   if (!Number.isFinite(minX)) return { cx: 0, cy: 0, half: 5 };
-  const half = Math.max((maxX - minX) / 2, (maxY - minY) / 2, 0.5) * 1.1;
+  // `half` spans the smaller side: a wide canvas shows `aspect` times more across.
+  const wide = Math.max(aspect, 1);
+  const tall = Math.max(1 / aspect, 1);
+  const half = Math.max((maxX - minX) / 2 / wide, (maxY - minY) / 2 / tall, 0.5) * 1.1;
   return { cx: (minX + maxX) / 2, cy: (minY + maxY) / 2, half };
 }
