@@ -105,6 +105,8 @@ def main() -> int:
     ap.add_argument("--dt", type=float, default=0.001, help="cloth time step")
     args = ap.parse_args()
 
+    from threadpoolctl import threadpool_limits
+    threadpool_limits(1, user_api="blas")  # as the server does (fosssim serve)
     big = cloth(g=args.grid, shear=False, integrator="symplectic-euler", dt=args.dt)
     big = big.model_copy(update={"duration": 1000.0})
     n, springs = len(big.particles), len(big.forces) - 1
@@ -121,7 +123,9 @@ def main() -> int:
             wait_playing(page, 2)
             rows.append(("spring demo (baseline)", measure(page, args.seconds)))
             t0 = time.perf_counter()
-            page.evaluate("s => window.__fosssim.loadScene(s, true)", scene_to_dict(big))
+            # As JSON text: Playwright's serialisation of a 4 MB object argument takes ~35 s.
+            page.evaluate("t => window.__fosssim.loadScene(JSON.parse(t), true)",
+                          json.dumps(scene_to_dict(big)))
             wait_playing(page, n)
             load_s = time.perf_counter() - t0
             rows.append((f"cloth {args.grid}x{args.grid}", measure(page, args.seconds)))
