@@ -100,8 +100,10 @@ def main(args: argparse.Namespace) -> int:
     # took 5-7 ms instead of 4 us on two loaded cores).
     threadpool_limits(1, user_api="blas")
     app = create_app(workspace)
+    # Per-message deflate off: compressing float32 frames costs far more than it saves.
+    # Scenes arrive as one JSON message: allow big ones (a 10,000-particle cloth is ~4 MB).
     config = uvicorn.Config(app, log_level="warning", ws_per_message_deflate=False,
-                            lifespan="off")
+                            ws_max_size=256 * 2**20, lifespan="off")
     server = uvicorn.Server(config)
     if not (STATIC_DIR / "index.html").is_file():
         print(f"fosssim: warning: the front end is not built ({STATIC_DIR} is missing); "
