@@ -510,10 +510,12 @@ class App {
       dropConnection: () => app.connection.drop(),
       /** Mean ms of drawing the shown frame `repeats` times, waiting for the GPU each time. */
       timeDraw: (repeats = 20) => {
+        const gl = app.renderer.gl;
+        const pixel = new Uint8Array(4);
         const t0 = performance.now();
         for (let k = 0; k < repeats; k++) {
           app.draw(true);
-          app.renderer.gl.finish();
+          gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel); // waits for the drawing
         }
         return (performance.now() - t0) / repeats;
       },

@@ -52,7 +52,8 @@ export class Plots {
       height: 160,
       legend: { show: true, live: false },
       cursor: { drag: { x: false, y: false } },
-      scales: { x: { time: false } },
+      // With one or two points uPlot would guess a range of 0..100 s: keep to the data.
+      scales: { x: { time: false, range: (_u: uPlot, min: number, max: number): uPlot.Range.MinMax => [min, max > min ? max : min + 0.01] } },
       axes: [{ label: "t (s)", size: 36 }, { size: 56 }],
       series: [{ label: "t" }, ...series],
       plugins: [plugin],
