@@ -266,7 +266,9 @@ export class Renderer {
       gl.uniformMatrix3fv(this.u.line.toClip, false, toClip);
       gl.uniform4f(this.u.line.color, c[0]!, c[1]!, c[2]!, 1);
       gl.bindVertexArray(this.lineVao);
+      gl.disable(gl.BLEND); // opaque lines: blending would only cost time
       gl.drawElements(gl.LINES, 2 * edgeCount, gl.UNSIGNED_INT, 0);
+      gl.enable(gl.BLEND);
     } else if (edgeCount > 0) {
       gl.useProgram(this.capsule);
       this.setCommon(this.u.capsule, toClip, minRadius, width);
