@@ -83,6 +83,7 @@ class App {
       positions: () => this.shownPositions(),
       radii: () => (this.editing() ? this.draftDrawing : this.drawing)?.radii ?? new Float32Array(0),
       beforeEdit: () => this.rewindForEdit(),
+      // The animation loop redraws whenever the view, the frame or a gesture changed.
       redraw: () => undefined,
       status: (text) => ($("#canvas-hint").textContent = text),
     });

@@ -46,8 +46,9 @@ export interface CanvasHost {
   /** Positions drawn now (the scene's own when rewound). */
   positions(): Float32Array;
   radii(): Float32Array;
-  /** Rewind to the start so gestures act on the scene; false while that is impossible. */
+  /** Pause and rewind to the start, so that what is drawn is the scene being edited. */
   beforeEdit(): void;
+  /** Ask for the picture to be drawn again (the animation loop draws what changed). */
   redraw(): void;
   status(text: string): void;
 }
