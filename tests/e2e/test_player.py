@@ -110,6 +110,11 @@ def test_reconnect_keeps_the_edited_scene_and_autosave_restores_it(page: Any, sh
     page.reload()
     page.wait_for_selector("#restore:not([hidden])")
     assert "spring" in page.inner_text("#restore-text")
+    # Opening the gallery's first scene is not an edit: the autosave still holds the edited one.
+    page.wait_for_function(READY, timeout=20_000)
+    assert page.evaluate("JSON.parse(localStorage.getItem('fosssim.autosave')).scene.particles[0].px") == -3
+    page.reload()
+    page.wait_for_selector("#restore:not([hidden])")
     page.screenshot(path=str(shots / "restore-offer.png"))
     page.click("#restore-yes")
     page.wait_for_function(READY + " && window.__fosssim.scene.particles[0].px === -3 && window.__fosssim.positions()[0] === -3", timeout=20_000)

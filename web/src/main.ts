@@ -58,6 +58,7 @@ class App {
   framesReceived = 0;
   readonly frameTimes: number[] = [];
   private lastRaf = 0;
+  private replacing = false;
   private loadTimer: ReturnType<typeof setTimeout> | null = null;
   private pendingLoad = false;
   private recorder: WebmRecorder | null = null;
@@ -146,7 +147,13 @@ class App {
     picker.value = [...picker.options].some((o) => o.value === name) ? name : "";
     this.playback.playing = play;
     this.fitPending = true;
-    this.editor.replace(scene);
+    // Opening a scene is not an edit: the autosave keeps the last scene the user changed.
+    this.replacing = true;
+    try {
+      this.editor.replace(scene);
+    } finally {
+      this.replacing = false;
+    }
     this.sendLoad(true);
   }
 
@@ -229,7 +236,7 @@ class App {
     else this.forms.refreshErrors();
     this.draftDrawing = drawingOf(this.editor.scene);
     this.draftPositions = initialPositions(this.editor.scene);
-    this.autosave();
+    if (!this.replacing) this.autosave();
     if (this.editor.valid) this.sendLoad(false);
   }
 
