@@ -14,16 +14,22 @@ import pytest
 from fosssim.io import load_scene
 from fosssim.io.json import scene_to_dict
 from fosssim.simulation import Simulation
-from oracle import oracle_path
+from oracle import oracle_dir, oracle_path
 
 READY = "window.__fosssim && window.__fosssim.ready"
 
 
+def need_oracle() -> Path:
+    """The course scenes' folder; skip where it is absent (fail where FOSSSIM_ORACLE_DIR is wrong)."""
+    d = oracle_dir()
+    if d is None:
+        pytest.skip("the course's scenes (../shared/oracle) are not here; set FOSSSIM_ORACLE_DIR")
+    return d
+
+
 def oracle_file(rel: str) -> Path:
-    path = oracle_path(rel)
-    if not Path(path).is_file():
-        pytest.skip(f"course scene {rel} is not here (../shared/oracle)")
-    return Path(path)
+    need_oracle()
+    return oracle_path(rel)
 
 
 def wait_for_scene(page: Any, n: int) -> None:
@@ -84,9 +90,8 @@ def test_a_broken_file_says_where(page: Any) -> None:
 def test_every_course_scene_opens(page: Any) -> None:
     """Each course scene goes through the page's import (/api/parse) and load path; those the core
     can simulate play, the others are refused with the server's reason shown."""
-    root = Path(oracle_path("MANIFEST.tsv")).parent
-    if not (root / "MANIFEST.tsv").is_file():
-        pytest.skip("the course scenes (../shared/oracle) are not here")
+    need_oracle()
+    root = oracle_path("MANIFEST.tsv").parent
     rels = [line.split("\t")[0] for line in (root / "MANIFEST.tsv").read_text().splitlines()[1:] if line]
     page.wait_for_function(READY, timeout=30_000)
     page.click("#play")
