@@ -37,3 +37,29 @@ def test_help_lists_the_options(capsys: pytest.CaptureFixture[str]) -> None:
     out = capsys.readouterr().out
     for opt in ("WORKSPACE_DIR", "--port", "--no-browser", "--host"):
         assert opt in out
+
+
+def test_serve_prints_its_url_and_streams_without_compression(tmp_path: Path) -> None:
+    import json
+
+    from websockets.sync.client import connect
+
+    from e2e.harness import Server
+    from fosssim.demos import load_demo
+    from fosssim.io.json import scene_to_dict
+    from fosssim.server import protocol as P
+
+    server = Server(tmp_path, tmp_path / "serve.log")
+    try:
+        assert f"serving {server.url}, workspace {tmp_path.resolve()}" in server.output()
+        # The page's browser offers per-message deflate; the server must turn it down.
+        with connect(server.url.replace("http", "ws", 1) + "ws", compression="deflate",
+                     max_size=None) as ws:
+            assert ws.response.headers.get("Sec-WebSocket-Extensions") is None
+            ws.send(json.dumps({"type": "load", "scene": scene_to_dict(load_demo("spring"))}))
+            assert json.loads(ws.recv(timeout=30))["type"] == "loaded"
+            frame = ws.recv(timeout=30)
+            assert isinstance(frame, bytes) and len(frame) == P.FRAME_HEADER_BYTES + 2 * 2 * 4
+    finally:
+        server.stop()
+    assert server.proc.returncode is not None
