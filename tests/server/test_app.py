@@ -62,6 +62,11 @@ def test_get_a_demo_and_a_workspace_scene(client: TestClient, workspace: Path) -
     r = client.get("/api/scenes/v.xml")
     assert r.status_code == 200
     assert scene_from_dict(r.json()["scene"]) == load_scene(workspace / "v.xml")
+    (workspace / "sub").mkdir()
+    save_scene(load_demo("spring"), workspace / "sub" / "s.json")
+    for name in ("sub/s.json", "sub%2Fs.json"):  # as listed, and as encodeURIComponent sends it
+        r = client.get(f"/api/scenes/{name}")
+        assert r.status_code == 200 and r.json()["name"] == "sub/s.json"
 
 
 def test_get_a_broken_or_missing_scene_says_what_and_where(client: TestClient,
