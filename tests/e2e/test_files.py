@@ -163,3 +163,22 @@ def test_save_into_the_workspace_and_download_every_format(page: Any, server_wor
     page.wait_for_timeout(1500)
     webm = download("#export-webm")
     assert webm[:4] == b"\x1a\x45\xdf\xa3" and len(webm) > 1000  # EBML header
+
+
+def test_a_halfplane_scene_plays_once_its_collisions_are_set_in_the_builder(page: Any, shots: Path) -> None:
+    path = oracle_file("t2m1/HalfplaneTests/test02.xml")
+    scene = load_scene(path)
+    assert scene.halfplanes and scene.collision is not None
+    page.wait_for_function(READY, timeout=30_000)
+    page.set_input_files("#file-input", str(path))
+    page.wait_for_function("window.__fosssim.scene.halfplanes.length > 0")
+    assert page.input_value('input[data-path="collision.COR"]') == str(scene.collision.COR).removesuffix(".0")
+    page.locator('input[data-path="collision.COR"]').fill("2")
+    assert "between 0 and 1" in page.locator('input[data-path="collision.COR"]').locator("xpath=..").inner_text()
+    page.select_option('select[data-path="collision.type"]', "none")
+    assert page.locator('input[data-path="collision.COR"]').count() == 0
+    wait_for_scene(page, len(scene.particles))
+    page.wait_for_function("window.__fosssim.valid && window.__fosssim.scene.collision === null")
+    assert page.evaluate("window.__fosssim.playing")  # an opened scene plays, and goes on after edits
+    page.wait_for_function("window.__fosssim.frames > 20", timeout=20_000)
+    page.screenshot(path=str(shots / "halfplane-scene-without-collisions.png"))

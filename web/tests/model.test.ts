@@ -96,6 +96,17 @@ describe("SceneEditor", () => {
     expect(ed.scene.forces[f]).toEqual({ type: "springforce", edge: 1, k: 1, l0: 3, b: 0 });
   });
 
+  it("collision settings appear with the original's defaults and are validated", () => {
+    const ed = example();
+    ed.setChoice("collision.type", "hybrid");
+    expect(ed.scene.collision).toEqual({ type: "hybrid", COR: 1, k: 10, thickness: 0.1, maxiters: 10 });
+    ed.setField("collision.COR", "1.2");
+    expect(ed.message("collision.COR")).toBe("must be between 0 and 1, got 1.2");
+    ed.setChoice("collision.type", "none");
+    expect(ed.scene.collision).toBeNull();
+    expect(ed.valid).toBe(true);
+  });
+
   it("a new force gets its declared defaults", () => {
     const ed = example();
     const k = ed.addForce("springforce");

@@ -34,6 +34,8 @@ describe("parseField", () => {
     expect(parseField("0", { kind: "float", rule: "nonnegative" }, counts)).toEqual({ ok: true, value: 0 });
     expect(parseField("0.99", { kind: "float", rule: "below_one" }, counts)).toEqual({ ok: true, value: 0.99 });
     expect(parseField("true", { kind: "bool", rule: "any" }, counts)).toEqual({ ok: true, value: true });
+    expect(parseField("1", { kind: "float", rule: "unit_interval" }, counts)).toEqual({ ok: true, value: 1 });
+    expect(parseField("1.5", { kind: "float", rule: "unit_interval" }, counts)).toEqual({ ok: false, message: "must be between 0 and 1, got 1.5" });
   });
 });
 
@@ -45,6 +47,7 @@ describe("problemPath", () => {
     expect(p("particle", 3, "m")).toBe("particles.3.m");
     expect(p("integrator", null, "dt")).toBe("integrator.dt");
     expect(p("duration", null, "time")).toBe("duration");
+    expect(p("collision", null, "COR")).toBe("collision.COR");
     expect(p("springforce", 1, "k")).toBe("forces.2.k");
     expect(p("springforce", 5, "k")).toBeNull();
     expect(p("scene", null, null)).toBeNull();

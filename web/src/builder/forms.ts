@@ -126,6 +126,14 @@ export class BuilderForms {
       this.labelled("Time step dt", this.input("integrator.dt", "dt", "time step in seconds (> 0)")),
       this.labelled("Duration", this.input("duration", "duration", "seconds of simulation (>= 0)")),
       this.labelled("Collisions", this.select("collision.type", collisions, s.collision?.type ?? "none", "collision handling")),
+      ...(s.collision
+        ? [
+            this.labelled("Restitution COR", this.input("collision.COR", "COR", "coefficient of restitution, 0 (no bounce) to 1 (elastic)")),
+            this.labelled("Penalty stiffness k", this.input("collision.k", "collision k", "penalty and hybrid: stiffness (>= 0)")),
+            this.labelled("Thickness", this.input("collision.thickness", "thickness", "penalty and hybrid: contact thickness (>= 0)")),
+            this.labelled("Max iterations", this.input("collision.maxiters", "maxiters", "hybrid: iterations before the fail-safe (whole number >= 0)")),
+          ]
+        : []),
     );
   }
 

@@ -87,6 +87,7 @@ export class SceneEditor {
 
   /** The rule of the field at `path`, or null for a path the builder does not edit. */
   specOf(path: string): FieldSpec | null {
+    if (path.startsWith("collision.") && this.scene.collision === null) return null;
     if (path in SIMULATION_FIELDS) return SIMULATION_FIELDS[path]!;
     const [list, index, name] = path.split(".");
     if (name === undefined || index === undefined) return null;
@@ -147,9 +148,16 @@ export class SceneEditor {
   /** Set a field that is not typed (selects): integrator type, collision type. */
   setChoice(path: "integrator.type" | "collision.type", value: string): void {
     if (path === "integrator.type") this.scene.integrator.type = value;
-    else if (value === "none") this.scene.collision = null;
-    else this.scene.collision = { COR: 1, k: 100, thickness: 0.01, maxiters: 10, ...(this.scene.collision ?? {}), type: value };
-    this.changed(false);
+    else if (value === "none") {
+      this.scene.collision = null;
+      this.forgetErrors("collision.");
+    }
+    else {
+      // The original's defaults: hybrid has its own stiffness and thickness.
+      const defaults = value === "hybrid" ? { COR: 1, k: 10, thickness: 0.1, maxiters: 10 } : { COR: 1, k: 100, thickness: 0.01, maxiters: 10 };
+      this.scene.collision = { ...defaults, ...(this.scene.collision ?? {}), type: value };
+    }
+    this.changed(true);
   }
 
   private assign(path: string, value: number | boolean): void {

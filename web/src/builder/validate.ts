@@ -8,7 +8,8 @@
 import type { ParamInfo, Problem, Scene } from "../protocol";
 
 export type FieldKind = ParamInfo["kind"];
-export type FieldRule = ParamInfo["rule"];
+/** The force parameters' rules, and [0, 1] for the coefficient of restitution. */
+export type FieldRule = ParamInfo["rule"] | "unit_interval";
 
 export interface FieldSpec {
   kind: FieldKind;
@@ -27,6 +28,7 @@ const RULE_TEXT: Record<FieldRule, string> = {
   positive: "must be greater than 0",
   nonnegative: "must be 0 or more",
   below_one: "must be less than 1",
+  unit_interval: "must be between 0 and 1",
 };
 
 function ruleOk(rule: FieldRule, v: number): boolean {
@@ -37,6 +39,8 @@ function ruleOk(rule: FieldRule, v: number): boolean {
       return v >= 0;
     case "below_one":
       return v < 1;
+    case "unit_interval":
+      return v >= 0 && v <= 1;
     default:
       return true;
   }
@@ -101,6 +105,10 @@ export const HALFPLANE_FIELDS: Record<string, FieldSpec> = {
 export const SIMULATION_FIELDS: Record<string, FieldSpec> = {
   "integrator.dt": { kind: "float", rule: "positive" },
   duration: { kind: "float", rule: "nonnegative" },
+  "collision.COR": { kind: "float", rule: "unit_interval" },
+  "collision.k": { kind: "float", rule: "nonnegative" },
+  "collision.thickness": { kind: "float", rule: "nonnegative" },
+  "collision.maxiters": { kind: "int", rule: "nonnegative" },
 };
 
 /**
@@ -115,6 +123,7 @@ export function problemPath(problem: Problem, scene: Scene): string | null {
   if (kind in lists && index !== null) return `${lists[kind]}.${index}.${attribute}`;
   if (kind === "integrator") return `integrator.${attribute}`;
   if (kind === "duration") return "duration";
+  if (kind === "collision") return `collision.${attribute}`;
   if (index !== null) {
     let seen = 0;
     for (let k = 0; k < scene.forces.length; k++) {
