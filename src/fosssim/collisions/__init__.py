@@ -36,12 +36,28 @@ def _unsupported(system: System) -> SceneError:
 
 
 def forces_for(system: System) -> list[Force]:
-    if system.scene.collision_type not in ("none",):
-        raise _unsupported(system)
-    return []
+    """Forces the collision type adds to the force loop: the penalty force, or none."""
+    c = system.scene.collision
+    if c is None or c.type in ("none", "simple", "continuous-time"):
+        return []
+    if c.type in ("penalty", "hybrid"):
+        from fosssim.collisions.penalty import PenaltyForce
+        return [PenaltyForce(system, c.k, c.thickness)]
+    raise _unsupported(system)
 
 
 def handler_for(system: System) -> CollisionHandler | None:
-    if system.scene.collision_type not in ("none",):
-        raise _unsupported(system)
-    return None
+    """The response after each integrator step, or None (no collisions, or penalty only)."""
+    t = system.scene.collision_type
+    if t in ("none", "penalty"):
+        return None
+    if t == "simple":
+        from fosssim.collisions.simple import SimpleCollisions
+        return SimpleCollisions(system)
+    if t == "continuous-time":
+        from fosssim.collisions.ccd import ContinuousTimeCollisions
+        return ContinuousTimeCollisions(system)
+    if t == "hybrid":
+        from fosssim.collisions.hybrid import HybridCollisions
+        return HybridCollisions(system)
+    raise _unsupported(system)
