@@ -1,0 +1,295 @@
+"""Continuous-time collision detection and response (spec, "Continuous-time").
+
+Over a step every particle moves on a straight line, q(t) = q_s + t (q_e - q_s),
+t in [0, 1]. A pair collides at the first t where it both overlaps and
+approaches; both conditions are polynomial inequalities in t:
+
+- particle-particle: overlap (r1 + r2)^2 - |x2 - x1|^2 > 0 (quadratic),
+  approach -(d/dt)|x2 - x1|^2 / 2 > 0 (linear);
+- particle-halfplane: the same with the distance along the normal;
+- particle-edge: with alpha = A/G the unclamped closest-point parameter
+  (A = (x1 - x2).(x3 - x2), G = |x3 - x2|^2, quadratics), overlap
+  A^2 - G |x2 - x1|^2 + (r1 + r2)^2 G > 0 (quartic), inside the edge A > 0 and
+  (x1 - x3).(x2 - x3) > 0 (quadratics), approach (v1 - v_edge).n > 0 with the
+  denominators cleared: (G u - A w).(G e21 + A e32) > 0 (quintic), where
+  u = dx1 - dx2, w = dx3 - dx2, e21 = x2 - x1, e32 = x3 - x2 along the motion.
+
+The first time is found by :func:`fosssim.collisions.polynomial.first_time`.
+The response is the Theme 2 impulse computed from the step's displacement
+velocities (q_e - q_s)/dt, applied to the velocity and (times dt) to the
+end-of-step position.
+
+:class:`ContinuousTimeCollisions` answers pairs one at a time in the visiting
+order, each seeing the positions earlier responses left; a vectorized swept-box
+broad phase picks the pairs to visit, and whenever a response moves particles
+their new sweeps are tested again against everything still to be visited.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fosssim.collisions import response
+from fosssim.collisions.broadphase import Candidates
+from fosssim.collisions.geometry import edge_boxes, particle_boxes, swept_boxes
+from fosssim.collisions.narrowphase import Shapes
+from fosssim.collisions.polynomial import first_time
+from fosssim.impulse import PE, PH, PP, Impulse
+
+if TYPE_CHECKING:
+    from fosssim.system import System
+
+__all__ = ["pp_polynomials", "pe_polynomials", "ph_polynomials", "detect", "Hit",
+           "ContinuousTimeCollisions", "swept_candidates", "apply_response"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+Vec = tuple[float, float]
+Poly = list[float]
+Hit = tuple[float, Vec]  # (time in [0, 1], normal n not normalized)
+
+
+def _dot(a: Vec, b: Vec) -> float:
+    return a[0] * b[0] + a[1] * b[1]
+
+
+def _sub(a: Vec, b: Vec) -> Vec:
+    return (a[0] - b[0], a[1] - b[1])
+
+
+def _at(x: Vec, dx: Vec, t: float) -> Vec:
+    return (x[0] + t * dx[0], x[1] + t * dx[1])
+
+
+def _mul(p: Poly, q: Poly) -> Poly:
+    """Product of polynomials (highest coefficient first)."""
+    out = [0.0] * (len(p) + len(q) - 1)
+    for a, pa in enumerate(p):
+        for b, qb in enumerate(q):
+            out[a + b] += pa * qb
+    return out
+
+
+def _add(*ps: Poly) -> Poly:
+    n = max(len(p) for p in ps)
+    out = [0.0] * n
+    for p in ps:
+        for k, c in enumerate(p):
+            out[n - len(p) + k] += c
+    return out
+
+
+def _scale(s: float, p: Poly) -> Poly:
+    return [s * c for c in p]
+
+
+def pp_polynomials(x1: Vec, x2: Vec, dx1: Vec, dx2: Vec, r: float) -> list[Poly]:
+    """Overlap (quadratic) and approach (linear) of two particles; r = r1 + r2."""
+    d = _sub(x2, x1)
+    u = _sub(dx2, dx1)
+    uu = _dot(u, u)
+    return [[-uu, -2.0 * _dot(u, d), r * r - _dot(d, d)],
+            [-uu, -_dot(u, d)]]
+
+
+def ph_polynomials(x1: Vec, dx1: Vec, p: Vec, n: Vec, r: float) -> list[Poly]:
+    """Overlap (quadratic) and approach (linear) of a particle and a halfplane."""
+    s = _dot(_sub(p, x1), n)
+    w = _dot(dx1, n)
+    return [[-w * w, 2.0 * s * w, r * r * _dot(n, n) - s * s],
+            [-w * w, s * w]]
+
+
+def pe_polynomials(x1: Vec, x2: Vec, x3: Vec, dx1: Vec, dx2: Vec, dx3: Vec,
+                   r: float) -> list[Poly]:
+    """Overlap (quartic), within the edge (two quadratics), approach (quintic); r = r1 + r_e."""
+    s0, w = _sub(x3, x2), _sub(dx3, dx2)  # e32 = s0 + t w
+    p0, q = _sub(x2, x1), _sub(dx2, dx1)  # e21 = p0 + t q
+    u = (-q[0], -q[1])  # dx1 - dx2
+    A = [_dot(u, w), -_dot(p0, w) + _dot(u, s0), -_dot(p0, s0)]  # (x1 - x2).e32
+    G = [_dot(w, w), 2.0 * _dot(s0, w), _dot(s0, s0)]
+    D = [_dot(q, q), 2.0 * _dot(q, p0), _dot(p0, p0)]  # |x2 - x1|^2
+    overlap = _add(_mul(A, A), _scale(-1.0, _mul(D, G)), _scale(r * r, G))
+    p1, q1 = _sub(x1, x3), _sub(dx1, dx3)
+    p2, q2 = _sub(x2, x3), _sub(dx2, dx3)
+    left = [_dot(q1, q2), _dot(q1, p2) + _dot(p1, q2), _dot(p1, p2)]
+    # (G u - A w).(G e21 + A e32) = G^2 u.e21 + G A (u.e32 - w.e21) - A^2 w.e32
+    u_e21 = [_dot(u, q), _dot(u, p0)]
+    u_e32 = [_dot(u, w), _dot(u, s0)]
+    w_e21 = [_dot(w, q), _dot(w, p0)]
+    w_e32 = [_dot(w, w), _dot(w, s0)]
+    GA = _mul(G, A)
+    approach = _add(_mul(_mul(G, G), u_e21),
+                    _mul(GA, _add(u_e32, _scale(-1.0, w_e21))),
+                    _scale(-1.0, _mul(_mul(A, A), w_e32)))
+    return [overlap, A, left, approach]
+
+
+class _State:
+    """Start positions, current end positions and velocities as (N, 2) views."""
+
+    def __init__(self, qs: FloatArray, qe: FloatArray, v: FloatArray):
+        self.qs = qs.reshape(-1, 2)
+        self.qe = qe.reshape(-1, 2)
+        self.v = v.reshape(-1, 2)
+
+    def motion(self, i: int) -> tuple[Vec, Vec]:
+        s, e = self.qs[i], self.qe[i]
+        return (float(s[0]), float(s[1])), (float(e[0] - s[0]), float(e[1] - s[1]))
+
+
+def detect(shapes: Shapes, st: _State, kind: int, i: int, o: int) -> Hit | None:
+    """First contact (time, normal) of one pair over the step, or None."""
+    x1, d1 = st.motion(i)
+    if kind == PP:
+        x2, d2 = st.motion(o)
+        r = float(shapes.radii[i] + shapes.radii[o])
+        t = first_time(pp_polynomials(x1, x2, d1, d2, r))
+        if not t <= 1.0:
+            return None
+        return t, _sub(_at(x2, d2, t), _at(x1, d1, t))
+    if kind == PE:
+        a, b = (int(k) for k in shapes.edges[o])
+        x2, d2 = st.motion(a)
+        x3, d3 = st.motion(b)
+        r = float(shapes.radii[i] + shapes.edge_radii[o])
+        t = first_time(pe_polynomials(x1, x2, x3, d1, d2, d3, r))
+        if not t <= 1.0:
+            return None
+        p1, p2, p3 = _at(x1, d1, t), _at(x2, d2, t), _at(x3, d3, t)
+        e = _sub(p3, p2)
+        alpha = _dot(_sub(p1, p2), e) / _dot(e, e)
+        n = (p2[0] + alpha * e[0] - p1[0], p2[1] + alpha * e[1] - p1[1])
+        if n[0] == 0.0 and n[1] == 0.0:
+            return None
+        return t, n
+    p = (float(shapes.hp_points[o, 0]), float(shapes.hp_points[o, 1]))
+    nh = (float(shapes.hp_normals[o, 0]), float(shapes.hp_normals[o, 1]))
+    t = first_time(ph_polynomials(x1, d1, p, nh, float(shapes.radii[i])))
+    if not t <= 1.0:
+        return None
+    s = _dot(_sub(_sub(p, x1), (t * d1[0], t * d1[1])), nh) / _dot(nh, nh)
+    return t, (s * nh[0], s * nh[1])
+
+
+def apply_response(shapes: Shapes, qs: FloatArray, qe: FloatArray, qe_out: FloatArray,
+                   v_out: FloatArray, kind: int, i: int, o: int, hit: Hit, dt: float,
+                   cfactor: float) -> list[int]:
+    """Answer one contact: impulses from (qe - qs)/dt, added to ``v_out`` and dt times to
+    ``qe_out`` (all (N, 2)). Returns the particles whose state changed."""
+    t, n = hit
+    nhat = np.array([n], dtype=np.float64)
+    nhat /= math.sqrt(n[0] * n[0] + n[1] * n[1])
+    M = shapes.M
+    if kind == PP:
+        who = [i, o]
+        u = (qe[who] - qs[who]) / dt
+        dv = response.particle_particle(M[i:i + 1], M[o:o + 1], u[0:1], u[1:2], nhat, cfactor)
+    elif kind == PE:
+        a, b = (int(k) for k in shapes.edges[o])
+        who = [i, a, b]
+        u = (qe[who] - qs[who]) / dt
+        x = qs[who] + t * dt * u  # positions at the time of contact
+        e = x[2] - x[1]
+        alpha = min(1.0, max(0.0, float(np.dot(x[0] - x[1], e) / np.dot(e, e))))
+        dv = response.particle_edge(M[i:i + 1], M[a:a + 1], M[b:b + 1], u[0:1], u[1:2],
+                                    u[2:3], np.array([alpha]), nhat, cfactor)
+    else:
+        who = [i]
+        u = (qe[who] - qs[who]) / dt
+        dv = (response.particle_halfplane(M[i:i + 1], u, nhat, cfactor),)
+    moved = []
+    for k, d in zip(who, dv):
+        if not shapes.fixed[k]:
+            v_out[k] += d[0]
+            qe_out[k] += dt * d[0]
+            moved.append(k)
+    return moved
+
+
+def swept_candidates(shapes: Shapes, qs: FloatArray, qe: FloatArray) -> Candidates:
+    """Broad phase on the boxes swept by particles and edges over the step ((N, 2) inputs)."""
+    lo, hi = swept_boxes(*particle_boxes(qs, shapes.radii), *particle_boxes(qe, shapes.radii))
+    elo, ehi = swept_boxes(*edge_boxes(qs, shapes.edges, shapes.edge_radii),
+                           *edge_boxes(qe, shapes.edges, shapes.edge_radii))
+    return shapes.detect(lo, hi, elo, ehi, shapes.edges)
+
+
+def _halfplane_pairs(shapes: Shapes, qs: FloatArray, qe: FloatArray,
+                     who: IntArray) -> list[tuple[int, int]]:
+    """(particle, halfplane) pairs among particles ``who`` that come near a halfplane."""
+    out = []
+    if len(shapes.hp_points) == 0 or len(who) == 0:
+        return out
+    nrm = shapes.hp_normals / np.sqrt((shapes.hp_normals ** 2).sum(axis=1))[:, None]
+    ds = (qs[who] @ nrm.T) - (shapes.hp_points * nrm).sum(axis=1)  # signed distances
+    de = (qe[who] @ nrm.T) - (shapes.hp_points * nrm).sum(axis=1)
+    r = shapes.radii[who][:, None] * (1 + 1e-9) + 1e-12 * (1 + np.abs(ds) + np.abs(de))
+    near = (np.minimum(ds, de) < r) & (np.maximum(ds, de) > -r)
+    for a, h in zip(*np.nonzero(near)):
+        out.append((int(who[a]), int(h)))
+    return out
+
+
+class ContinuousTimeCollisions:
+    """The ``continuous-time`` handler: sequential first-contact impulses, records with times."""
+
+    def __init__(self, system: System):
+        self.shapes = Shapes(system)
+        c = system.scene.collision
+        assert c is not None
+        self.cfactor = (1.0 + c.COR) / 2.0
+
+    def _events_of(self, qs: FloatArray, qe: FloatArray, who: IntArray
+                   ) -> list[tuple[int, int, int]]:
+        """Every pair touching particles ``who`` whose current sweeps overlap."""
+        s = self.shapes
+        lo, hi = swept_boxes(*particle_boxes(qs, s.radii), *particle_boxes(qe, s.radii))
+        elo, ehi = swept_boxes(*edge_boxes(qs, s.edges, s.edge_radii),
+                               *edge_boxes(qe, s.edges, s.edge_radii))
+        out: list[tuple[int, int, int]] = []
+        for p in who:
+            hit = np.flatnonzero((lo[:, 0] <= hi[p, 0]) & (lo[p, 0] <= hi[:, 0])
+                                 & (lo[:, 1] <= hi[p, 1]) & (lo[p, 1] <= hi[:, 1]))
+            out.extend((min(p, j), PP, max(p, j)) for j in hit.tolist() if j != p)
+            he = np.flatnonzero((elo[:, 0] <= hi[p, 0]) & (lo[p, 0] <= ehi[:, 0])
+                                & (elo[:, 1] <= hi[p, 1]) & (lo[p, 1] <= ehi[:, 1]))
+            out.extend((p, PE, e) for e in he.tolist() if p not in s.edges[e])
+            for e in np.flatnonzero((s.edges[:, 0] == p) | (s.edges[:, 1] == p)).tolist():
+                hj = np.flatnonzero((lo[:, 0] <= ehi[e, 0]) & (elo[e, 0] <= hi[:, 0])
+                                    & (lo[:, 1] <= ehi[e, 1]) & (elo[e, 1] <= hi[:, 1]))
+                out.extend((j, PE, e) for j in hj.tolist() if j not in s.edges[e])
+        out.extend((i, PH, h) for i, h in _halfplane_pairs(s, qs, qe, np.asarray(who)))
+        return out
+
+    def handle(self, x_old: FloatArray, v_old: FloatArray, x_new: FloatArray,
+               v_new: FloatArray, dt: float) -> list[Impulse]:
+        s = self.shapes
+        st = _State(x_old, x_new, v_new)
+        c = swept_candidates(s, st.qs, st.qe)
+        queue = [(int(i), PP, int(j)) for i, j in c.pp.tolist()]
+        queue += [(int(i), PE, int(e)) for i, e in c.pe.tolist()]
+        queue += [(i, PH, h) for i, h in _halfplane_pairs(s, st.qs, st.qe, np.arange(s.n))]
+        heapq.heapify(queue)
+        queued = set(queue)
+        out: list[Impulse] = []
+        while queue:
+            ev = heapq.heappop(queue)
+            kind_i, kind, o = ev
+            hit = detect(s, st, kind, kind_i, o)
+            if hit is None:
+                continue
+            out.append(Impulse(kind, kind_i, o, hit[1], hit[0]))
+            moved = apply_response(s, st.qs, st.qe, st.qe, st.v, kind, kind_i, o, hit, dt,
+                                   self.cfactor)
+            # moved particles sweep new boxes: visit the new pairs still ahead of us
+            for new in self._events_of(st.qs, st.qe, np.asarray(moved, dtype=np.int64)):
+                if new > ev and new not in queued:
+                    queued.add(new)
+                    heapq.heappush(queue, new)
+        return out
