@@ -42,7 +42,7 @@ class Candidates:
     pe: IntArray
 
 
-def _overlap(lo_a: FloatArray, hi_a: FloatArray, lo_b: FloatArray, hi_b: FloatArray) -> NDArray[np.bool_]:
+def overlap(lo_a: FloatArray, hi_a: FloatArray, lo_b: FloatArray, hi_b: FloatArray) -> NDArray[np.bool_]:
     """Closed overlap of boxes paired row by row (or broadcast)."""
     return ((lo_a[..., 0] <= hi_b[..., 0]) & (lo_b[..., 0] <= hi_a[..., 0])
             & (lo_a[..., 1] <= hi_b[..., 1]) & (lo_b[..., 1] <= hi_a[..., 1]))
@@ -73,14 +73,14 @@ def allpairs(p_lo: FloatArray, p_hi: FloatArray, e_lo: FloatArray, e_hi: FloatAr
     rows = max(1, _BLOCK // max(n, 1))
     for s in range(0, n, rows):
         i = np.arange(s, min(n, s + rows))
-        hit = _overlap(p_lo[i, None], p_hi[i, None], p_lo[None], p_hi[None])
+        hit = overlap(p_lo[i, None], p_hi[i, None], p_lo[None], p_hi[None])
         hit &= np.arange(n)[None, :] > i[:, None]
         a, b = np.nonzero(hit)
         pp.append(_pairs(i[a], b))
     rows = max(1, _BLOCK // max(ne, 1))
     for s in range(0, n if ne else 0, rows):
         i = np.arange(s, min(n, s + rows))
-        a, b = np.nonzero(_overlap(p_lo[i, None], p_hi[i, None], e_lo[None], e_hi[None]))
+        a, b = np.nonzero(overlap(p_lo[i, None], p_hi[i, None], e_lo[None], e_hi[None]))
         pe.append(_pairs(i[a], b))
     PP = np.concatenate(pp) if pp else np.zeros((0, 2), np.int64)
     PE = np.concatenate(pe) if pe else np.zeros((0, 2), np.int64)
@@ -159,21 +159,21 @@ def grid(p_lo: FloatArray, p_hi: FloatArray, e_lo: FloatArray, e_hi: FloatArray,
 
     # objects too big for the grid: against every particle (and big particles against edges)
     for k in np.flatnonzero(big):
-        hit = np.flatnonzero(_overlap(lo[k], hi[k], p_lo, p_hi))
+        hit = np.flatnonzero(overlap(lo[k], hi[k], p_lo, p_hi))
         if k < n:
             hit = hit[hit != k]
             pp_parts.append(_pairs(np.minimum(hit, k), np.maximum(hit, k)))
-            eh = np.flatnonzero(_overlap(lo[k], hi[k], e_lo, e_hi))
+            eh = np.flatnonzero(overlap(lo[k], hi[k], e_lo, e_hi))
             pe_parts.append(_pairs(np.full(len(eh), k), eh))
         else:
             pe_parts.append(_pairs(hit, np.full(len(hit), k - n)))
 
     PP = np.concatenate(pp_parts)
-    PP = PP[_overlap(p_lo[PP[:, 0]], p_hi[PP[:, 0]], p_lo[PP[:, 1]], p_hi[PP[:, 1]])]
+    PP = PP[overlap(p_lo[PP[:, 0]], p_hi[PP[:, 0]], p_lo[PP[:, 1]], p_hi[PP[:, 1]])]
     PP = _unique_sorted(PP, n)
     if pe_parts:
         PE = np.concatenate(pe_parts)
-        PE = PE[_overlap(p_lo[PE[:, 0]], p_hi[PE[:, 0]], e_lo[PE[:, 1]], e_hi[PE[:, 1]])]
+        PE = PE[overlap(p_lo[PE[:, 0]], p_hi[PE[:, 0]], e_lo[PE[:, 1]], e_hi[PE[:, 1]])]
         PE = _not_an_end(_unique_sorted(PE, ne), edges)
     else:
         PE = np.zeros((0, 2), np.int64)

@@ -35,8 +35,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fosssim.collisions import response
-from fosssim.collisions.broadphase import Candidates
-from fosssim.collisions.geometry import edge_boxes, particle_boxes, swept_boxes
+from fosssim.collisions.broadphase import overlap
+from fosssim.collisions.geometry import (dot, edge_boxes, norm, particle_boxes,
+                                         segment_closest, swept_boxes)
 from fosssim.collisions.narrowphase import Shapes
 from fosssim.collisions.polynomial import first_time
 from fosssim.impulse import PE, PH, PP, Impulse
@@ -45,7 +46,7 @@ if TYPE_CHECKING:
     from fosssim.system import System
 
 __all__ = ["pp_polynomials", "pe_polynomials", "ph_polynomials", "detect", "Hit",
-           "ContinuousTimeCollisions", "swept_candidates", "apply_response"]
+           "ContinuousTimeCollisions", "swept_pairs", "apply_response"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -212,27 +213,108 @@ def apply_response(shapes: Shapes, qs: FloatArray, qe: FloatArray, qe_out: Float
     return moved
 
 
-def swept_candidates(shapes: Shapes, qs: FloatArray, qe: FloatArray) -> Candidates:
-    """Broad phase on the boxes swept by particles and edges over the step ((N, 2) inputs)."""
+def _swept_boxes(shapes: Shapes, qs: FloatArray, qe: FloatArray
+                 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """Boxes swept over the step by particles (lo, hi) and edges (elo, ehi)."""
     lo, hi = swept_boxes(*particle_boxes(qs, shapes.radii), *particle_boxes(qe, shapes.radii))
     elo, ehi = swept_boxes(*edge_boxes(qs, shapes.edges, shapes.edge_radii),
                            *edge_boxes(qe, shapes.edges, shapes.edge_radii))
-    return shapes.detect(lo, hi, elo, ehi, shapes.edges)
+    return lo, hi, elo, ehi
+
+
+# Pairs whose distance provably stays above the sum of radii (with this margin)
+# over the whole step are not handed to the root finder.
+_MARGIN_REL, _MARGIN_ABS = 1e-7, 1e-12
+_SAMPLES = 8
+
+
+def _pp_may_touch(shapes: Shapes, qs: FloatArray, qe: FloatArray, i: IntArray,
+                  j: IntArray) -> NDArray[np.bool_]:
+    """False where two particles' closest approach over the step exceeds r1 + r2."""
+    d0 = qs[j] - qs[i]
+    u = (qe[j] - qs[j]) - (qe[i] - qs[i])
+    uu = dot(u, u)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.where(uu > 0, np.clip(-dot(d0, u) / uu, 0.0, 1.0), 0.0)
+    dmin = norm(d0 + t[:, None] * u)
+    r = shapes.radii[i] + shapes.radii[j]
+    return dmin < r * (1 + _MARGIN_REL) + _MARGIN_ABS * (1 + norm(d0))
+
+
+def _pe_may_touch(shapes: Shapes, qs: FloatArray, qe: FloatArray, i: IntArray,
+                  e: IntArray) -> NDArray[np.bool_]:
+    """False where a particle provably stays farther than r1 + r_e from an edge.
+
+    The distance to a moving segment changes at most at speed
+    S = |dx1| + max(|dx2|, |dx3|); sampled at 9 times, it is bounded below on
+    each eighth of the step by (d_k + d_k+1 - S/8) / 2.
+    """
+    a, b = shapes.edges[e, 0], shapes.edges[e, 1]
+    dq = qe - qs
+    speed = norm(dq[i]) + np.maximum(norm(dq[a]), norm(dq[b]))
+    r = shapes.radii[i] + shapes.edge_radii[e]
+    prev = None
+    lower = np.full(len(i), np.inf)
+    for k in range(_SAMPLES + 1):
+        t = k / _SAMPLES
+        x = qs + t * dq
+        _, closest = segment_closest(x[i], x[a], x[b])
+        d = norm(closest - x[i])
+        if prev is not None:
+            lower = np.minimum(lower, 0.5 * (prev + d - speed / _SAMPLES))
+        prev = d
+    scale = 1 + norm(qs[i]) + speed
+    return ~(lower >= r * (1 + _MARGIN_REL) + _MARGIN_ABS * scale)
+
+
+def swept_pairs(shapes: Shapes, qs: FloatArray, qe: FloatArray) -> list[tuple[int, int, int]]:
+    """(particle, kind, other) of every pair that may touch over the step, in visiting order."""
+    lo, hi, elo, ehi = _swept_boxes(shapes, qs, qe)
+    c = shapes.detect(lo, hi, elo, ehi, shapes.edges)
+    pp = c.pp[_pp_may_touch(shapes, qs, qe, c.pp[:, 0], c.pp[:, 1])]
+    pe = c.pe[_pe_may_touch(shapes, qs, qe, c.pe[:, 0], c.pe[:, 1])]
+    pairs = [(i, PP, j) for i, j in pp.tolist()]
+    pairs += [(i, PE, e) for i, e in pe.tolist()]
+    pairs += _halfplane_pairs(shapes, qs, qe, np.arange(shapes.n))
+    pairs.sort()
+    return pairs
 
 
 def _halfplane_pairs(shapes: Shapes, qs: FloatArray, qe: FloatArray,
-                     who: IntArray) -> list[tuple[int, int]]:
-    """(particle, halfplane) pairs among particles ``who`` that come near a halfplane."""
-    out = []
+                     who: IntArray) -> list[tuple[int, int, int]]:
+    """(particle, PH, halfplane) for particles ``who`` that come near a halfplane's line."""
     if len(shapes.hp_points) == 0 or len(who) == 0:
-        return out
-    nrm = shapes.hp_normals / np.sqrt((shapes.hp_normals ** 2).sum(axis=1))[:, None]
-    ds = (qs[who] @ nrm.T) - (shapes.hp_points * nrm).sum(axis=1)  # signed distances
-    de = (qe[who] @ nrm.T) - (shapes.hp_points * nrm).sum(axis=1)
-    r = shapes.radii[who][:, None] * (1 + 1e-9) + 1e-12 * (1 + np.abs(ds) + np.abs(de))
+        return []
+    nrm = shapes.hp_normals / norm(shapes.hp_normals)[:, None]
+    off = shapes.hp_points[:, 0] * nrm[:, 0] + shapes.hp_points[:, 1] * nrm[:, 1]
+    ds = qs[who] @ nrm.T - off  # signed distances at the start and end of the step
+    de = qe[who] @ nrm.T - off
+    r = (shapes.radii[who][:, None] * (1 + _MARGIN_REL)
+         + _MARGIN_ABS * (1 + np.abs(ds) + np.abs(de)))
     near = (np.minimum(ds, de) < r) & (np.maximum(ds, de) > -r)
-    for a, h in zip(*np.nonzero(near)):
-        out.append((int(who[a]), int(h)))
+    return [(int(who[a]), PH, int(h)) for a, h in zip(*np.nonzero(near))]
+
+
+def _pairs_touching(shapes: Shapes, qs: FloatArray, qe: FloatArray,
+                    p: int) -> list[tuple[int, int, int]]:
+    """Every pair involving particle ``p`` (as particle or edge end) that may touch."""
+    s = shapes
+    lo, hi, elo, ehi = _swept_boxes(s, qs, qe)
+    out: list[tuple[int, int, int]] = []
+    j = np.flatnonzero(overlap(lo, hi, lo[p], hi[p]))
+    j = j[j != p]
+    j = j[_pp_may_touch(s, qs, qe, np.full(len(j), p), j)]
+    out.extend((min(p, k), PP, max(p, k)) for k in j.tolist())
+    e = np.flatnonzero(overlap(elo, ehi, lo[p], hi[p]) & (s.edges[:, 0] != p)
+                       & (s.edges[:, 1] != p))
+    e = e[_pe_may_touch(s, qs, qe, np.full(len(e), p), e)]
+    out.extend((p, PE, k) for k in e.tolist())
+    for k in np.flatnonzero((s.edges[:, 0] == p) | (s.edges[:, 1] == p)).tolist():
+        j = np.flatnonzero(overlap(lo, hi, elo[k], ehi[k]) & (np.arange(s.n) != s.edges[k, 0])
+                           & (np.arange(s.n) != s.edges[k, 1]))
+        j = j[_pe_may_touch(s, qs, qe, j, np.full(len(j), k))]
+        out.extend((q, PE, k) for q in j.tolist())
+    out.extend(_halfplane_pairs(s, qs, qe, np.array([p])))
     return out
 
 
@@ -245,37 +327,11 @@ class ContinuousTimeCollisions:
         assert c is not None
         self.cfactor = (1.0 + c.COR) / 2.0
 
-    def _events_of(self, qs: FloatArray, qe: FloatArray, who: IntArray
-                   ) -> list[tuple[int, int, int]]:
-        """Every pair touching particles ``who`` whose current sweeps overlap."""
-        s = self.shapes
-        lo, hi = swept_boxes(*particle_boxes(qs, s.radii), *particle_boxes(qe, s.radii))
-        elo, ehi = swept_boxes(*edge_boxes(qs, s.edges, s.edge_radii),
-                               *edge_boxes(qe, s.edges, s.edge_radii))
-        out: list[tuple[int, int, int]] = []
-        for p in who:
-            hit = np.flatnonzero((lo[:, 0] <= hi[p, 0]) & (lo[p, 0] <= hi[:, 0])
-                                 & (lo[:, 1] <= hi[p, 1]) & (lo[p, 1] <= hi[:, 1]))
-            out.extend((min(p, j), PP, max(p, j)) for j in hit.tolist() if j != p)
-            he = np.flatnonzero((elo[:, 0] <= hi[p, 0]) & (lo[p, 0] <= ehi[:, 0])
-                                & (elo[:, 1] <= hi[p, 1]) & (lo[p, 1] <= ehi[:, 1]))
-            out.extend((p, PE, e) for e in he.tolist() if p not in s.edges[e])
-            for e in np.flatnonzero((s.edges[:, 0] == p) | (s.edges[:, 1] == p)).tolist():
-                hj = np.flatnonzero((lo[:, 0] <= ehi[e, 0]) & (elo[e, 0] <= hi[:, 0])
-                                    & (lo[:, 1] <= ehi[e, 1]) & (elo[e, 1] <= hi[:, 1]))
-                out.extend((j, PE, e) for j in hj.tolist() if j not in s.edges[e])
-        out.extend((i, PH, h) for i, h in _halfplane_pairs(s, qs, qe, np.asarray(who)))
-        return out
-
     def handle(self, x_old: FloatArray, v_old: FloatArray, x_new: FloatArray,
                v_new: FloatArray, dt: float) -> list[Impulse]:
         s = self.shapes
         st = _State(x_old, x_new, v_new)
-        c = swept_candidates(s, st.qs, st.qe)
-        queue = [(int(i), PP, int(j)) for i, j in c.pp.tolist()]
-        queue += [(int(i), PE, int(e)) for i, e in c.pe.tolist()]
-        queue += [(i, PH, h) for i, h in _halfplane_pairs(s, st.qs, st.qe, np.arange(s.n))]
-        heapq.heapify(queue)
+        queue = swept_pairs(s, st.qs, st.qe)  # sorted: already a heap
         queued = set(queue)
         out: list[Impulse] = []
         while queue:
@@ -288,8 +344,9 @@ class ContinuousTimeCollisions:
             moved = apply_response(s, st.qs, st.qe, st.qe, st.v, kind, kind_i, o, hit, dt,
                                    self.cfactor)
             # moved particles sweep new boxes: visit the new pairs still ahead of us
-            for new in self._events_of(st.qs, st.qe, np.asarray(moved, dtype=np.int64)):
-                if new > ev and new not in queued:
-                    queued.add(new)
-                    heapq.heappush(queue, new)
+            for p in moved:
+                for new in _pairs_touching(s, st.qs, st.qe, p):
+                    if new > ev and new not in queued:
+                        queued.add(new)
+                        heapq.heappush(queue, new)
         return out

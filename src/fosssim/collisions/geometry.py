@@ -44,12 +44,17 @@ def segment_closest(p: FloatArray, a: FloatArray, b: FloatArray) -> tuple[FloatA
     return alpha, a + alpha[:, None] * ab
 
 
-def halfplane_vectors(p: FloatArray, points: FloatArray, normals: FloatArray) -> FloatArray:
+def halfplane_vectors(p: FloatArray, points: FloatArray, normals: FloatArray,
+                      unit: bool = False) -> FloatArray:
     """Shortest vectors from particles ``p`` to halfplane boundaries: ((q - p).n / n.n) n.
 
-    ``points`` and ``normals`` are the halfplanes' (K, 2) rows, paired with ``p``.
+    ``points`` and ``normals`` are the halfplanes' (K, 2) rows, paired with ``p``;
+    ``unit`` says the normals are unit vectors (then n.n is taken as exactly 1).
     """
-    return (dot(points - p, normals) / dot(normals, normals))[:, None] * normals
+    s = dot(points - p, normals)
+    if not unit:
+        s = s / dot(normals, normals)
+    return s[:, None] * normals
 
 
 def _pad(lo: FloatArray, hi: FloatArray) -> tuple[FloatArray, FloatArray]:

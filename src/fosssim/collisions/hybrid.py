@@ -25,8 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from fosssim.collisions.ccd import Hit, _State, _halfplane_pairs, apply_response, detect, \
-    swept_candidates
+from fosssim.collisions.ccd import Hit, _State, apply_response, detect, swept_pairs
 from fosssim.collisions.narrowphase import Shapes
 from fosssim.impulse import PE, PH, PP, Impulse
 
@@ -42,13 +41,9 @@ Zone = tuple[frozenset[int], bool]  # (particles, touches a halfplane)
 
 def detect_all(shapes: Shapes, qs: FloatArray, qe: FloatArray) -> list[Contact]:
     """Every contact over the motion qs -> qe ((N, 2) arrays), in visiting order."""
-    c = swept_candidates(shapes, qs, qe)
-    pairs = [(int(i), PP, int(j)) for i, j in c.pp.tolist()]
-    pairs += [(int(i), PE, int(e)) for i, e in c.pe.tolist()]
-    pairs += [(i, PH, h) for i, h in _halfplane_pairs(shapes, qs, qe, np.arange(shapes.n))]
     st = _State(qs, qe, qe)  # velocities are not read by detection
     out = []
-    for i, kind, o in sorted(pairs):
+    for i, kind, o in swept_pairs(shapes, qs, qe):
         hit = detect(shapes, st, kind, i, o)
         if hit is not None:
             out.append((kind, i, o, hit))

@@ -76,8 +76,14 @@ def candidates(shapes: Shapes, lo: FloatArray, hi: FloatArray, e_lo: FloatArray,
     return shapes.detect(lo, hi, e_lo, e_hi, shapes.edges)
 
 
-def overlaps(shapes: Shapes, X: FloatArray, grow: float = 0.0) -> Contacts:
-    """Pairs closer than the sum of their radii plus ``grow``, at positions ``X`` (N, 2)."""
+def overlaps(shapes: Shapes, X: FloatArray, grow: float = 0.0,
+             unit_halfplane_normals: bool = False) -> Contacts:
+    """Pairs closer than the sum of their radii plus ``grow``, at positions ``X`` (N, 2).
+
+    The halfplane vector is ((p - x).n / n.n) n, or with ``unit_halfplane_normals``
+    ((p - x).n^) n^ with n^ = n / |n| (the same up to rounding; each handler uses
+    the original's form).
+    """
     plo, phi = particle_boxes(X, shapes.radii, 0.5 * grow)
     elo, ehi = edge_boxes(X, shapes.edges, shapes.edge_radii, 0.5 * grow)
     c = candidates(shapes, plo, phi, elo, ehi)
@@ -98,7 +104,11 @@ def overlaps(shapes: Shapes, X: FloatArray, grow: float = 0.0) -> Contacts:
     nh = len(shapes.hp_points)
     hi_ = np.repeat(np.arange(shapes.n), nh)
     hh = np.tile(np.arange(nh), shapes.n)
-    n_ph = halfplane_vectors(X[hi_], shapes.hp_points[hh], shapes.hp_normals[hh])
+    normals = shapes.hp_normals
+    if unit_halfplane_normals:
+        normals = normals / norm(normals)[:, None]
+    n_ph = halfplane_vectors(X[hi_], shapes.hp_points[hh], normals[hh],
+                             unit=unit_halfplane_normals)
     d_ph = norm(n_ph)
     keep_ph = d_ph < r[hi_] + grow
 

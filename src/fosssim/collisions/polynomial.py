@@ -6,8 +6,8 @@ This module finds the intervals where a polynomial of degree up to 5 (or more)
 is positive and the first t >= 0 in all of them, with the original's rules:
 
 - coefficients run from the highest degree down (c0 t^n + ... + cn);
-- real roots are the eigenvalue roots whose imaginary part is below 1e-8,
-  polished by Newton steps; the sign between and beyond roots is taken by
+- real roots: closed forms up to degree 2, above that the eigenvalues of the
+  companion matrix whose imaginary part is below 1e-8, polished by Newton steps; the sign between and beyond roots is taken by
   evaluating the polynomial (Horner) at midpoints and at root -/+ 1;
 - leading coefficients that are exactly zero lower the degree (a static edge
   makes every particle-edge polynomial lose its top terms);
@@ -73,9 +73,39 @@ def real_roots(c: Sequence[float]) -> list[float]:
     c = list(c[k:])
     if len(c) < 2:
         return []
-    z = np.roots(np.asarray(c, dtype=np.float64))
+    if len(c) == 2:
+        return [-c[1] / c[0]]
+    if len(c) == 3:
+        return _quadratic_roots(c[0], c[1], c[2])
+    z = _companion_roots(c)
     real = [float(r.real) for r in z if abs(r.imag) < _IMAG_TOL]
     return sorted(_polish(c, r) for r in real)
+
+
+def _quadratic_roots(a: float, b: float, c: float) -> list[float]:
+    """Real roots of a t^2 + b t + c (a != 0), in the cancellation-free form.
+
+    A complex pair whose imaginary part is below the tolerance counts as a
+    double real root, as for higher degrees.
+    """
+    disc = b * b - 4.0 * a * c
+    if disc < 0.0:
+        if math.sqrt(-disc) / (2.0 * abs(a)) < _IMAG_TOL:
+            return [-b / (2.0 * a)] * 2
+        return []
+    q = -0.5 * (b + math.copysign(math.sqrt(disc), b))
+    if q == 0.0:  # b = c = 0
+        return [0.0, 0.0]
+    return sorted((q / a, c / q))
+
+
+def _companion_roots(c: list[float]) -> NDArray[np.complex128]:
+    """All roots as the eigenvalues of the companion matrix (c[0] != 0)."""
+    n = len(c) - 1
+    C = np.zeros((n, n))
+    C[0, :] = -np.asarray(c[1:], dtype=np.float64) / c[0]
+    C[np.arange(1, n), np.arange(n - 1)] = 1.0
+    return np.linalg.eigvals(C)
 
 
 def _consolidate(intervals: list[Interval]) -> list[Interval]:

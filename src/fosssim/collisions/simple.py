@@ -42,7 +42,7 @@ class SimpleCollisions:
         s = self.shapes
         X = x_new.reshape(-1, 2)
         V = v_new.reshape(-1, 2)  # a view: responses write through to v_new
-        contacts = overlaps(s, X)
+        contacts = overlaps(s, X, unit_halfplane_normals=True)
         out: list[Impulse] = []
         M = s.M
         for k in range(len(contacts)):
