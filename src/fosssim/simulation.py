@@ -39,7 +39,10 @@ class Simulation:
 
     def __init__(self, scene: Scene | System):
         self.system = scene if isinstance(scene, System) else System(scene)
-        self.scene = self.system.scene
+        if self.system.scene is None:
+            raise ValueError("a Simulation needs a System built from a Scene "
+                             "(System.from_arrays systems are stepped with an integrator directly)")
+        self.scene: Scene = self.system.scene
         self.dt: float = self.scene.integrator.dt
         self.integrate = registry.integrator(self.scene.integrator.type)
         self.collisions = collisions.handler_for(self.system)

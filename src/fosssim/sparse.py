@@ -19,7 +19,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-__all__ = ["Triplets", "Assembler", "local_pattern", "pair_dofs"]
+__all__ = ["Triplets", "Assembler", "Scatter", "local_pattern", "pair_dofs"]
 
 IntArray = NDArray[np.int64]
 FloatArray = NDArray[np.float64]
@@ -44,6 +44,40 @@ def local_pattern(dofs: IntArray) -> tuple[IntArray, IntArray]:
     rows = np.broadcast_to(dofs[:, :, None], (k, d, d)).ravel().copy()
     cols = np.broadcast_to(dofs[:, None, :], (k, d, d)).ravel().copy()
     return rows, cols
+
+
+class Scatter:
+    """Adds per-instance vectors into a global vector: ``out += S @ local.ravel()``.
+
+    S is a fixed sparse 0/+-1 matrix built once from the topology. A CSR product
+    sums each row's entries in instance order, as a loop over instances in file
+    order would, and is several times faster than ``np.bincount`` or ``np.add.at``.
+    """
+
+    def __init__(self, rows: IntArray, cols: IntArray, signs: FloatArray, size: int, width: int):
+        S = sp.csr_matrix((signs, (rows, cols)), shape=(size, width))
+        S.sort_indices()
+        self.S = S
+        self.size = size
+
+    @classmethod
+    def local(cls, dofs: IntArray, size: int) -> Scatter:
+        """For local vectors of shape (K, d) onto ``dofs`` (K, d)."""
+        dofs = np.asarray(dofs, dtype=np.int64)
+        flat = dofs.ravel()
+        return cls(flat, np.arange(flat.size), np.ones(flat.size), size, flat.size)
+
+    @classmethod
+    def pairs(cls, i: IntArray, j: IntArray, size: int) -> Scatter:
+        """For per-pair vectors g of shape (K, 2): ``-g`` onto particle i, ``+g`` onto j."""
+        dofs = pair_dofs(i, j)  # (K, 4): 2i, 2i+1, 2j, 2j+1
+        k = np.arange(len(dofs))
+        cols = np.stack([2 * k, 2 * k + 1, 2 * k, 2 * k + 1], axis=1)
+        signs = np.broadcast_to(np.array([-1.0, -1.0, 1.0, 1.0]), dofs.shape)
+        return cls(dofs.ravel(), cols.ravel(), signs.ravel(), size, 2 * len(dofs))
+
+    def __call__(self, local: FloatArray) -> FloatArray:
+        return self.S @ np.ascontiguousarray(local).ravel()
 
 
 @dataclass
@@ -83,12 +117,16 @@ class Assembler:
         self.n = n
         self.fixed = np.zeros(n, dtype=bool) if fixed is None else np.asarray(fixed, dtype=bool)
         self._key: tuple[tuple[int, int, int], ...] | None = None
-        self._slot: IntArray = np.zeros(0, dtype=np.int64)
-        self._keep: FloatArray = np.zeros(0)
+        self._sum = sp.csr_matrix((0, 0))
         self._indices: IntArray = np.zeros(0, dtype=np.int64)
         self._indptr: IntArray = np.zeros(n + 1, dtype=np.int64)
         self._diag_fixed_slots: IntArray = np.zeros(0, dtype=np.int64)
         self._held: tuple[list[IntArray], list[IntArray]] = ([], [])
+        self._tperm = None
+        self._upper = np.zeros(0, dtype=np.int64)
+        self._upper_indices = np.zeros(0, dtype=np.int64)
+        self._upper_indptr = np.zeros(n + 1, dtype=np.int64)
+        self.pattern_version = 0  # changes whenever the pattern is rebuilt
 
     def _build_pattern(self, t: Triplets) -> None:
         n = self.n
@@ -96,16 +134,45 @@ class Assembler:
         cols = np.concatenate(t.cols + [np.arange(n)])
         key = cols * n + rows  # column-major order, as CSC stores it
         uniq, slot = np.unique(key, return_inverse=True)
-        self._slot = slot[: len(slot) - n]
-        diag_slot = slot[len(slot) - n:]
+        entries = len(slot) - n
+        diag_slot = slot[entries:]
         self._diag_fixed_slots = diag_slot[self.fixed]
-        keep = ~(self.fixed[rows[: len(rows) - n]] | self.fixed[cols[: len(cols) - n]])
-        self._keep = keep.astype(np.float64)
+        keep = ~(self.fixed[rows[:entries]] | self.fixed[cols[:entries]])
+        # data = P @ values sums duplicates into their slots (in input order) and drops
+        # the entries of fixed rows/columns.
+        self._sum = sp.csr_matrix((keep.astype(np.float64), (slot[:entries], np.arange(entries))),
+                                  shape=(len(uniq), entries))
+        self._sum.eliminate_zeros()
+        self._sum.sort_indices()
         self._indices = uniq % n
         self._indptr = np.concatenate([[0], np.cumsum(np.bincount(uniq // n, minlength=n))])
+        self._build_symmetry(uniq)
         # Holding the arrays keeps them alive, so an equal id really means the same object.
         self._held = (list(t.rows), list(t.cols))
         self._key = tuple((id(r), id(c), len(r)) for r, c in zip(t.rows, t.cols))
+
+    def _build_symmetry(self, uniq: IntArray) -> None:
+        """Where each entry's transpose sits, and the upper triangle's own CSC pattern."""
+        n = self.n
+        rows, cols = uniq % n, uniq // n
+        tkey = rows * n + cols
+        pos = np.searchsorted(uniq, tkey)
+        pos = np.minimum(pos, len(uniq) - 1)
+        self._tperm: IntArray | None = pos if np.array_equal(uniq[pos], tkey) else None
+        upper = rows <= cols
+        self._upper = np.flatnonzero(upper)
+        self._upper_indices = rows[upper]
+        self._upper_indptr = np.concatenate([[0], np.cumsum(np.bincount(cols[upper], minlength=n))])
+        self.pattern_version += 1
+
+    def is_symmetric(self, A: sp.csc_matrix) -> bool:
+        """Whether ``A`` (from :meth:`assemble`) equals its transpose exactly."""
+        return self._tperm is not None and bool(np.array_equal(A.data, A.data[self._tperm]))
+
+    def upper(self, A: sp.csc_matrix) -> sp.csc_matrix:
+        """The upper triangle of ``A`` (from :meth:`assemble`), as CSC, without a sort."""
+        return sp.csc_matrix((A.data[self._upper], self._upper_indices, self._upper_indptr),
+                             shape=A.shape)
 
     def assemble(self, t: Triplets) -> sp.csc_matrix:
         """The n x n sum of the triplets, fixed rows/columns set to the identity."""
@@ -113,6 +180,6 @@ class Assembler:
         if key != self._key:
             self._build_pattern(t)
         vals = np.concatenate(t.vals) if t.vals else np.zeros(0)
-        data = np.bincount(self._slot, weights=vals * self._keep, minlength=len(self._indices))
+        data = self._sum @ vals
         data[self._diag_fixed_slots] = 1.0
         return sp.csc_matrix((data, self._indices, self._indptr), shape=(self.n, self.n))

@@ -9,6 +9,7 @@ per type, in the original's application order.
 from __future__ import annotations
 
 from collections import defaultdict
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -30,23 +31,60 @@ class System:
     def __init__(self, scene: Scene, *, checked: bool = False):
         if not checked:
             validate(scene)
-        self.scene = scene
+        self.scene: Scene | None = scene
         ps = scene.particles
-        self.n: int = len(ps)
-        self.x0: FloatArray = np.array([c for p in ps for c in (p.px, p.py)], dtype=np.float64)
-        self.v0: FloatArray = np.array([c for p in ps for c in (p.vx, p.vy)], dtype=np.float64)
-        self.m: FloatArray = np.repeat(np.array([p.m for p in ps], dtype=np.float64), 2)
-        self.fixed: NDArray[np.bool_] = np.array([p.fixed for p in ps], dtype=bool)
-        self.fixed_dofs: NDArray[np.bool_] = np.repeat(self.fixed, 2)
-        self.radii: FloatArray = np.array([p.radius for p in ps], dtype=np.float64)
-        self.edges: NDArray[np.int64] = np.array([(e.i, e.j) for e in scene.edges],
-                                                 dtype=np.int64).reshape(-1, 2)
-        self.edge_radii: FloatArray = np.array([e.radius for e in scene.edges], dtype=np.float64)
-        self.halfplane_points: FloatArray = np.array(
-            [(h.px, h.py) for h in scene.halfplanes], dtype=np.float64).reshape(-1, 2)
-        self.halfplane_normals: FloatArray = np.array(
-            [(h.nx, h.ny) for h in scene.halfplanes], dtype=np.float64).reshape(-1, 2)
+        self._set_arrays(
+            x=np.array([c for p in ps for c in (p.px, p.py)], dtype=np.float64),
+            v=np.array([c for p in ps for c in (p.vx, p.vy)], dtype=np.float64),
+            m=np.array([p.m for p in ps], dtype=np.float64),
+            fixed=np.array([p.fixed for p in ps], dtype=bool),
+            radii=np.array([p.radius for p in ps], dtype=np.float64),
+            edges=np.array([(e.i, e.j) for e in scene.edges], dtype=np.int64),
+            edge_radii=np.array([e.radius for e in scene.edges], dtype=np.float64),
+            halfplane_points=np.array([(h.px, h.py) for h in scene.halfplanes], dtype=np.float64),
+            halfplane_normals=np.array([(h.nx, h.ny) for h in scene.halfplanes],
+                                       dtype=np.float64),
+        )
         self.forces: list[Force] = self._build_forces(scene)
+
+    @classmethod
+    def from_arrays(cls, x: FloatArray, v: FloatArray, m: FloatArray, *,
+                    fixed: NDArray[np.bool_] | None = None,
+                    edges: NDArray[np.int64] | None = None,
+                    forces: Sequence[tuple[type[Force], Mapping[str, Any]]] = ()) -> System:
+        """A System straight from arrays, for systems too large to describe as a Scene.
+
+        ``x``, ``v``: (2N,); ``m``: (N,) masses; ``edges``: (E, 2); ``forces``: pairs of a
+        force class and its parameters as columns (e.g. ``(SpringForce, {"edge": ...,
+        "k": ..., "l0": ..., "b": ...})``). No collision handling; ``scene`` is None.
+        """
+        self = cls.__new__(cls)
+        self.scene = None
+        n = len(m)
+        self._set_arrays(x=np.asarray(x, dtype=np.float64), v=np.asarray(v, dtype=np.float64),
+                         m=np.asarray(m, dtype=np.float64),
+                         fixed=np.zeros(n, bool) if fixed is None else np.asarray(fixed, bool),
+                         radii=np.zeros(n), edges=np.zeros((0, 2), np.int64) if edges is None
+                         else np.asarray(edges, np.int64), edge_radii=np.zeros(0),
+                         halfplane_points=np.zeros((0, 2)), halfplane_normals=np.zeros((0, 2)))
+        self.forces = sorted((fc(cols, self) for fc, cols in forces), key=lambda f: f.order)
+        return self
+
+    def _set_arrays(self, *, x: FloatArray, v: FloatArray, m: FloatArray,
+                    fixed: NDArray[np.bool_], radii: FloatArray, edges: NDArray[np.int64],
+                    edge_radii: FloatArray, halfplane_points: FloatArray,
+                    halfplane_normals: FloatArray) -> None:
+        self.n: int = len(m)
+        self.x0: FloatArray = x
+        self.v0: FloatArray = v
+        self.m: FloatArray = np.repeat(m, 2)
+        self.fixed: NDArray[np.bool_] = fixed
+        self.fixed_dofs: NDArray[np.bool_] = np.repeat(fixed, 2)
+        self.radii: FloatArray = radii
+        self.edges: NDArray[np.int64] = edges.reshape(-1, 2)
+        self.edge_radii: FloatArray = edge_radii
+        self.halfplane_points: FloatArray = halfplane_points.reshape(-1, 2)
+        self.halfplane_normals: FloatArray = halfplane_normals.reshape(-1, 2)
         self.assembler = Assembler(2 * self.n, self.fixed_dofs)
         self.diagonal = np.arange(2 * self.n, dtype=np.int64)
 

@@ -9,10 +9,12 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+import numpy as np
+
 from fosssim.scene import (Edge, ForceSpec, IndexedColor, Integrator, Particle, ParticlePath,
                            Scene, Viewport, validate)
 
-__all__ = ["DEMOS", "demo_names", "load_demo", "cloth"]
+__all__ = ["DEMOS", "demo_names", "load_demo", "cloth", "cloth_arrays"]
 
 
 def two_particle_spring() -> Scene:
@@ -44,36 +46,45 @@ def pendulum_chain(links: int = 6) -> Scene:
     )
 
 
+def cloth_arrays(g: int, size: float = 4.0, *, shear: bool = True, pinned: bool = True
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Arrays of a g x g cloth: x (2N,), m (N,), fixed (N,), edges (E, 2), rest lengths (E,).
+
+    Particles row by row from the top; structural springs along rows and columns, and
+    with ``shear`` both diagonals of every cell. Total mass 100, top corners fixed.
+    """
+    h = size / (g - 1)
+    r, c = np.divmod(np.arange(g * g), g)
+    x = np.stack([-size / 2 + c * h, -r * h], axis=1).ravel()
+    m = np.full(g * g, 100.0 / (g * g))
+    fixed = pinned & (r == 0) & ((c == 0) | (c == g - 1))
+    idx = np.arange(g * g).reshape(g, g)
+    parts = [(idx[:, :-1], idx[:, 1:], h), (idx[:-1, :], idx[1:, :], h)]
+    if shear:
+        parts += [(idx[:-1, :-1], idx[1:, 1:], h * math.sqrt(2)),
+                  (idx[:-1, 1:], idx[1:, :-1], h * math.sqrt(2))]
+    edges = np.concatenate([np.stack([a.ravel(), b.ravel()], axis=1) for a, b, _ in parts])
+    l0 = np.concatenate([np.full(a.size, length) for a, _, length in parts])
+    return x, m, fixed, edges, l0
+
+
 def cloth(g: int = 20, size: float = 4.0, *, shear: bool = True, pinned: bool = True,
           integrator: str = "linearized-implicit-euler", dt: float = 0.01,
           k: float = 500.0, b: float = 0.5) -> Scene:
     """A g x g cloth of structural (and shear) springs, pinned at its top corners."""
+    x, m, fixed, edges, l0 = cloth_arrays(g, size, shear=shear, pinned=pinned)
     h = size / (g - 1)
-    ps = []
-    for r in range(g):
-        for c in range(g):
-            fixed = pinned and r == 0 and c in (0, g - 1)
-            ps.append(Particle(m=1.0 / (g * g) * 100, px=-size / 2 + c * h, py=-r * h,
-                               fixed=fixed, radius=0.3 * h))
-    idx = lambda r, c: r * g + c  # noqa: E731
-    pairs = []
-    for r in range(g):
-        for c in range(g):
-            if c + 1 < g:
-                pairs.append((idx(r, c), idx(r, c + 1), h))
-            if r + 1 < g:
-                pairs.append((idx(r, c), idx(r + 1, c), h))
-            if shear and r + 1 < g and c + 1 < g:
-                pairs.append((idx(r, c), idx(r + 1, c + 1), h * math.sqrt(2)))
-                pairs.append((idx(r, c + 1), idx(r + 1, c), h * math.sqrt(2)))
-    edges = [Edge(i=i, j=j, radius=0.05 * h) for i, j, _ in pairs]
-    forces = [ForceSpec(type="springforce", edge=e, k=k, l0=l0, b=b)
-              for e, (_, _, l0) in enumerate(pairs)]
+    X = x.reshape(-1, 2)
+    ps = [Particle(m=float(m[p]), px=float(X[p, 0]), py=float(X[p, 1]), fixed=bool(fixed[p]),
+                   radius=0.3 * h) for p in range(g * g)]
+    es = [Edge(i=int(i), j=int(j), radius=0.05 * h) for i, j in edges]
+    forces = [ForceSpec(type="springforce", edge=e, k=k, l0=float(length), b=b)
+              for e, length in enumerate(l0)]
     forces.append(ForceSpec(type="simplegravity", fx=0.0, fy=-9.81))
     return Scene(
         description=f"A {g}x{g} cloth of springs pinned at two corners.",
         duration=10.0, integrator=Integrator(type=integrator, dt=dt),
-        viewport=Viewport(cx=0.0, cy=-size / 2, size=size * 1.6), particles=ps, edges=edges,
+        viewport=Viewport(cx=0.0, cy=-size / 2, size=size * 1.6), particles=ps, edges=es,
         forces=forces,
     )
 

@@ -30,7 +30,7 @@ from fosssim.sparse import Triplets
 if TYPE_CHECKING:
     from fosssim.system import System
 
-__all__ = ["Param", "Force", "FloatArray", "IntArray", "pair_geometry", "pair_gradient",
+__all__ = ["Param", "Force", "Instances", "FloatArray", "IntArray", "pair_geometry", "pair_gradient",
            "pair_blocks", "outer", "EYE2"]
 
 FloatArray = NDArray[np.float64]
@@ -38,6 +38,8 @@ IntArray = NDArray[np.int64]
 
 ParamKind = Literal["float", "int", "particle", "edge", "bool"]
 Rule = Literal["any", "positive", "nonnegative", "below_one"]
+# A force's instances: one dict per instance (from a scene), or one array per parameter.
+Instances = Sequence[Mapping[str, Any]] | Mapping[str, Any]
 
 
 @dataclass(frozen=True)
@@ -106,9 +108,14 @@ class Force:
     has_hess_x: ClassVar[bool] = True
     has_hess_v: ClassVar[bool] = False
 
-    def __init__(self, instances: Sequence[Mapping[str, Any]], system: System):
-        """``instances``: the validated parameter dicts of every instance, in file order."""
-        self.count = len(instances)
+    def __init__(self, instances: Instances, system: System):
+        """``instances``: the validated parameters of every instance, in file order: a
+        sequence of dicts (from a scene), or a dict of equal-length arrays (columns,
+        for building large systems without a Scene)."""
+        if isinstance(instances, Mapping):
+            self.count = len(next(iter(instances.values()))) if instances else 0
+        else:
+            self.count = len(instances)
 
     # --- the course's interface -------------------------------------------------
     def energy(self, x: FloatArray, v: FloatArray) -> float:
@@ -125,9 +132,11 @@ class Force:
 
     # --- helpers for subclasses -------------------------------------------------
     @staticmethod
-    def column(instances: Sequence[Mapping[str, Any]], name: str, dtype: Any = np.float64) -> NDArray[Any]:
+    def column(instances: Instances, name: str, dtype: Any = np.float64) -> NDArray[Any]:
         """One parameter of every instance as an array of shape (K,)."""
-        return np.array([inst[name] for inst in instances], dtype=dtype)
+        if isinstance(instances, Mapping):
+            return np.asarray(instances[name], dtype=dtype).reshape(-1)
+        return np.array([inst[name] for inst in instances], dtype=dtype).reshape(-1)
 
     # --- declaration-driven checks ----------------------------------------------
     @classmethod
@@ -215,7 +224,8 @@ class Force:
 def pair_geometry(x: FloatArray, i: IntArray, j: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     """For particle pairs (i, j): ``d = x_j - x_i`` (K, 2), ``l = |d|`` (K,), ``n = d / l`` (K, 2)."""
     X = x.reshape(-1, 2)
-    d = X[j] - X[i]
+    d = np.take(X, j, axis=0)  # np.take gathers rows several times faster than X[j]
+    d -= np.take(X, i, axis=0)
     l = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
     return d, l, d / l[:, None]
 
@@ -223,8 +233,8 @@ def pair_geometry(x: FloatArray, i: IntArray, j: IntArray) -> tuple[FloatArray, 
 def pair_gradient(dofs_flat: IntArray, g: FloatArray, size: int) -> FloatArray:
     """Scatter per-pair vectors ``g`` (K, 2) as ``-g`` on i and ``+g`` on j.
 
-    ``dofs_flat`` is ``pair_dofs(i, j).ravel()``. Returns a dense (size,) array.
-    np.bincount adds in input order, so each particle sums its pairs in file order.
+    ``dofs_flat`` is ``pair_dofs(i, j).ravel()``. Returns a dense (size,) array. For a
+    hot path prefer a :class:`fosssim.sparse.Scatter` built once (``Scatter.pairs``).
     """
     w = np.empty((g.shape[0], 4))
     w[:, 0:2] = -g

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fosssim.forces.base import FloatArray, Force, Param
+from fosssim.forces.base import Instances, FloatArray, Force, Param
 from fosssim.registry import register_force
 
 if TYPE_CHECKING:
@@ -26,7 +25,7 @@ class ConstantForce(Force):
         Param("fy", doc="force, y component"),
     )
 
-    def __init__(self, instances: Sequence[Mapping[str, Any]], system: System):
+    def __init__(self, instances: Instances, system: System):
         super().__init__(instances, system)
         self.f = np.stack([self.column(instances, "fx"), self.column(instances, "fy")], axis=1)
         self.n = system.n

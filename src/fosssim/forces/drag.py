@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fosssim.forces.base import FloatArray, Force, Param
+from fosssim.forces.base import Instances, FloatArray, Force, Param
 from fosssim.registry import register_force
 from fosssim.sparse import Triplets
 
@@ -26,7 +25,7 @@ class DragDamping(Force):
     has_hess_v = True
     params = (Param("b", rule="nonnegative", doc="drag coefficient"),)
 
-    def __init__(self, instances: Sequence[Mapping[str, Any]], system: System):
+    def __init__(self, instances: Instances, system: System):
         super().__init__(instances, system)
         self.b = self.column(instances, "b")
         self.dofs = np.arange(2 * system.n, dtype=np.int64)

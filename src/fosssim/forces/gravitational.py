@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fosssim.forces.base import (EYE2, FloatArray, Force, Param, outer, pair_blocks,
-                                 pair_geometry, pair_gradient)
+from fosssim.forces.base import (Instances, EYE2, FloatArray, Force, Param, outer, pair_blocks,
+                                 pair_geometry)
 from fosssim.registry import register_force
-from fosssim.sparse import Triplets, local_pattern, pair_dofs
+from fosssim.sparse import Scatter, Triplets, local_pattern, pair_dofs
 
 if TYPE_CHECKING:
     from fosssim.system import System
@@ -28,7 +27,7 @@ class GravitationalForce(Force):
         Param("G", doc="gravitational constant"),
     )
 
-    def __init__(self, instances: Sequence[Mapping[str, Any]], system: System):
+    def __init__(self, instances: Instances, system: System):
         super().__init__(instances, system)
         self.i = self.column(instances, "i", np.int64)
         self.j = self.column(instances, "j", np.int64)
@@ -36,7 +35,7 @@ class GravitationalForce(Force):
         self.Gmm = self.column(instances, "G") * m[self.i] * m[self.j]
         self.size = 2 * system.n
         dofs = pair_dofs(self.i, self.j)
-        self.dofs_flat = dofs.ravel()
+        self.scatter = Scatter.pairs(self.i, self.j, self.size)
         self.rows, self.cols = local_pattern(dofs)
 
     @classmethod
@@ -50,7 +49,7 @@ class GravitationalForce(Force):
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
         _, l, n = pair_geometry(x, self.i, self.j)
         # +grad U on j is (G m_i m_j / l^2) n (pulls j back toward i).
-        grad += pair_gradient(self.dofs_flat, (self.Gmm / (l * l))[:, None] * n, self.size)
+        grad += self.scatter((self.Gmm / (l * l))[:, None] * n)
 
     def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
         _, l, n = pair_geometry(x, self.i, self.j)

@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fosssim.forces.base import (EYE2, FloatArray, Force, Param, outer, pair_blocks,
-                                 pair_geometry, pair_gradient)
+from fosssim.forces.base import (Instances, EYE2, FloatArray, Force, Param, outer, pair_blocks,
+                                 pair_geometry)
 from fosssim.registry import register_force
-from fosssim.sparse import Triplets, local_pattern, pair_dofs
+from fosssim.sparse import Scatter, Triplets, local_pattern, pair_dofs
 
 if TYPE_CHECKING:
     from fosssim.system import System
@@ -30,7 +29,7 @@ class SpringForce(Force):
         Param("b", default=0.0, rule="nonnegative", doc="damping coefficient"),
     )
 
-    def __init__(self, instances: Sequence[Mapping[str, Any]], system: System):
+    def __init__(self, instances: Instances, system: System):
         super().__init__(instances, system)
         edge = self.column(instances, "edge", np.int64)
         self.i = system.edges[edge, 0].copy()
@@ -41,7 +40,7 @@ class SpringForce(Force):
         self.damped = bool(np.any(self.b != 0))
         self.size = 2 * system.n
         dofs = pair_dofs(self.i, self.j)
-        self.dofs_flat = dofs.ravel()
+        self.scatter = Scatter.pairs(self.i, self.j, self.size)
         self.rows, self.cols = local_pattern(dofs)
 
     def energy(self, x: FloatArray, v: FloatArray) -> float:
@@ -56,7 +55,7 @@ class SpringForce(Force):
             V = v.reshape(-1, 2)
             dv = V[self.j] - V[self.i]
             g += (self.b * np.einsum("ki,ki->k", n, dv))[:, None] * n
-        grad += pair_gradient(self.dofs_flat, g, self.size)
+        grad += self.scatter(g)
 
     def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
         _, l, n = pair_geometry(x, self.i, self.j)

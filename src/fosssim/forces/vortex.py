@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fosssim.forces.base import FloatArray, Force, Param, pair_geometry, pair_gradient
+from fosssim.forces.base import Instances, FloatArray, Force, Param, pair_geometry
 from fosssim.registry import register_force
-from fosssim.sparse import pair_dofs
+from fosssim.sparse import Scatter
 
 if TYPE_CHECKING:
     from fosssim.system import System
@@ -30,14 +29,14 @@ class VortexForce(Force):
         Param("kvc", doc="viscosity constant"),
     )
 
-    def __init__(self, instances: Sequence[Mapping[str, Any]], system: System):
+    def __init__(self, instances: Instances, system: System):
         super().__init__(instances, system)
         self.i = self.column(instances, "i", np.int64)
         self.j = self.column(instances, "j", np.int64)
         self.kbs = self.column(instances, "kbs")
         self.kvc = self.column(instances, "kvc")
         self.size = 2 * system.n
-        self.dofs_flat = pair_dofs(self.i, self.j).ravel()
+        self.scatter = Scatter.pairs(self.i, self.j, self.size)
 
     @classmethod
     def check_instance(cls, params, index, scene):  # type: ignore[no-untyped-def]
@@ -48,4 +47,4 @@ class VortexForce(Force):
         V = v.reshape(-1, 2)
         perp = np.stack([-n[:, 1], n[:, 0]], axis=1)
         Fj = (self.kvc / (l * l))[:, None] * (self.kbs[:, None] * perp - (V[self.j] - V[self.i]))
-        grad += pair_gradient(self.dofs_flat, -Fj, self.size)  # +grad U on j is -F_j
+        grad += self.scatter(-Fj)  # +grad U on j is -F_j

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -31,8 +31,37 @@ def system_matrix(system: System, x: FloatArray, v: FloatArray, dt: float) -> sp
     return system.assembler.assemble(H)
 
 
-def solve(A: sp.csc_matrix, b: FloatArray) -> FloatArray:
-    """Solve A y = b by LU: dense for small systems, sparse (SuperLU) otherwise."""
+def solve(system: System, A: sp.csc_matrix, b: FloatArray) -> FloatArray:
+    """Solve A y = b for a matrix from :func:`system_matrix`.
+
+    Small systems: dense LU. Large symmetric ones (no damped springs): sparse LDL^T
+    (qdldl) whose symbolic factorization is kept between steps, since the pattern
+    does not change. Otherwise, or if LDL^T meets a zero pivot: sparse LU (SuperLU).
+    """
     if A.shape[0] <= DENSE_LIMIT:
         return np.linalg.solve(A.toarray(), b)
-    return spla.splu(A, permc_spec="COLAMD").solve(b)
+    asm = system.assembler
+    if asm.is_symmetric(A):
+        y = _ldlt_solve(system, asm.upper(A), asm.pattern_version, b)
+        if y is not None:
+            return y
+    return spla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                     options={"SymmetricMode": True}).solve(b)
+
+
+def _ldlt_solve(system: System, upper: sp.csc_matrix, version: int,
+                b: FloatArray) -> FloatArray | None:
+    import qdldl
+
+    cache: dict[str, Any] = system.__dict__.setdefault("_ldlt", {})
+    try:
+        if cache.get("version") == version:
+            cache["solver"].update(upper)
+        else:
+            cache["solver"] = qdldl.Solver(upper)
+            cache["version"] = version
+        y = cache["solver"].solve(b)
+    except ValueError:  # zero pivot: the matrix is singular or too indefinite for LDL^T
+        cache.clear()
+        return None
+    return y if np.all(np.isfinite(y)) else None

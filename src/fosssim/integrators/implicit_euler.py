@@ -33,7 +33,7 @@ def implicit_euler(system: System, x: FloatArray, v: FloatArray,
         rhs = -dt * system.gradient(xk, vk) - system.m * dv
         rhs[system.fixed_dofs] = 0.0
         # 2. Newton step with the Jacobian at the current iterate
-        ddv = solve(system_matrix(system, xk, vk, dt), rhs)
+        ddv = solve(system, system_matrix(system, xk, vk, dt), rhs)
         dv = dv + ddv
         dx = dt * (v + dv)
         if np.linalg.norm(ddv) < TOLERANCE:

@@ -21,7 +21,7 @@ def linearized_implicit_euler(system: System, x: FloatArray, v: FloatArray,
     A = system_matrix(system, xp, v, dt)
     rhs = -dt * system.gradient(xp, v)
     rhs[system.fixed_dofs] = 0.0
-    dv = solve(A, rhs)
+    dv = solve(system, A, rhs)
     # 3. update the velocity, then move with it
     v_new = v + dv
     x_new = x + dt * v_new

@@ -1,0 +1,29 @@
+"""Small builders shared by the tests."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fosssim.scene import Edge, ForceSpec, Integrator, Particle, Scene
+
+
+def random_scene(rng: np.random.Generator, n: int, forces: list[ForceSpec],
+                 edges: list[tuple[int, int]] = (), integrator: str = "explicit-euler",
+                 dt: float = 0.01, fixed: tuple[int, ...] = ()) -> Scene:
+    """n particles at random positions/velocities/masses with the given forces."""
+    ps = [Particle(m=float(rng.uniform(0.5, 2.0)), px=float(rng.normal()), py=float(rng.normal()),
+                   vx=float(rng.normal()), vy=float(rng.normal()), fixed=k in fixed)
+          for k in range(n)]
+    return Scene(duration=1.0, integrator=Integrator(type=integrator, dt=dt), particles=ps,
+                 edges=[Edge(i=i, j=j) for i, j in edges], forces=forces)
+
+
+def spring_pair(k: float = 10.0, l0: float = 1.0, b: float = 0.0, stretch: float = 0.3,
+                integrator: str = "explicit-euler", dt: float = 0.01, duration: float = 1.0,
+                m: float = 1.0) -> Scene:
+    """Two particles on the x axis joined by one spring, released at rest, stretched."""
+    x = (l0 + stretch) / 2
+    return Scene(duration=duration, integrator=Integrator(type=integrator, dt=dt),
+                 particles=[Particle(m=m, px=-x), Particle(m=m, px=x)],
+                 edges=[Edge(i=0, j=1)],
+                 forces=[ForceSpec(type="springforce", edge=0, k=k, l0=l0, b=b)])
