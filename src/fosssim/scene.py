@@ -17,7 +17,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 __all__ = [
     "Particle",
@@ -120,6 +120,14 @@ class Collision(_Model):
         if type_ == "hybrid":
             return {"COR": 1.0, "k": 10.0, "thickness": 0.1, "maxiters": 10}
         return {"COR": 1.0, "k": 100.0, "thickness": 0.01, "maxiters": 10}
+
+    @model_validator(mode="before")
+    @classmethod
+    def _type_defaults(cls, data: Any) -> Any:
+        """Attributes left out take the defaults of the given type (hybrid's differ)."""
+        if isinstance(data, dict):
+            return {**cls.defaults(str(data.get("type", "none"))), **data}
+        return data
 
 
 class Viewport(_Model):
