@@ -252,14 +252,17 @@ def _pe_may_touch(shapes: Shapes, qs: FloatArray, qe: FloatArray, i: IntArray,
     a, b = shapes.edges[e, 0], shapes.edges[e, 1]
     dq = qe - qs
     speed = norm(dq[i]) + np.maximum(norm(dq[a]), norm(dq[b]))
+    if len(i) == 0:
+        return np.zeros(0, dtype=bool)
     r = shapes.radii[i] + shapes.edge_radii[e]
     prev = None
     lower = np.full(len(i), np.inf)
+    s1, s2, s3, d1, d2, d3 = qs[i], qs[a], qs[b], dq[i], dq[a], dq[b]
     for k in range(_SAMPLES + 1):
         t = k / _SAMPLES
-        x = qs + t * dq
-        _, closest = segment_closest(x[i], x[a], x[b])
-        d = norm(closest - x[i])
+        x1 = s1 + t * d1
+        _, closest = segment_closest(x1, s2 + t * d2, s3 + t * d3)
+        d = norm(closest - x1)
         if prev is not None:
             lower = np.minimum(lower, 0.5 * (prev + d - speed / _SAMPLES))
         prev = d
@@ -295,27 +298,50 @@ def _halfplane_pairs(shapes: Shapes, qs: FloatArray, qe: FloatArray,
     return [(int(who[a]), PH, int(h)) for a, h in zip(*np.nonzero(near))]
 
 
-def _pairs_touching(shapes: Shapes, qs: FloatArray, qe: FloatArray,
-                    p: int) -> list[tuple[int, int, int]]:
-    """Every pair involving particle ``p`` (as particle or edge end) that may touch."""
-    s = shapes
-    lo, hi, elo, ehi = _swept_boxes(s, qs, qe)
-    out: list[tuple[int, int, int]] = []
-    j = np.flatnonzero(overlap(lo, hi, lo[p], hi[p]))
-    j = j[j != p]
-    j = j[_pp_may_touch(s, qs, qe, np.full(len(j), p), j)]
-    out.extend((min(p, k), PP, max(p, k)) for k in j.tolist())
-    e = np.flatnonzero(overlap(elo, ehi, lo[p], hi[p]) & (s.edges[:, 0] != p)
-                       & (s.edges[:, 1] != p))
-    e = e[_pe_may_touch(s, qs, qe, np.full(len(e), p), e)]
-    out.extend((p, PE, k) for k in e.tolist())
-    for k in np.flatnonzero((s.edges[:, 0] == p) | (s.edges[:, 1] == p)).tolist():
-        j = np.flatnonzero(overlap(lo, hi, elo[k], ehi[k]) & (np.arange(s.n) != s.edges[k, 0])
-                           & (np.arange(s.n) != s.edges[k, 1]))
-        j = j[_pe_may_touch(s, qs, qe, j, np.full(len(j), k))]
-        out.extend((q, PE, k) for q in j.tolist())
-    out.extend(_halfplane_pairs(s, qs, qe, np.array([p])))
-    return out
+class _Sweeps:
+    """Swept boxes of particles and edges, kept up to date as responses move particles."""
+
+    def __init__(self, shapes: Shapes, qs: FloatArray, qe: FloatArray):
+        self.s, self.qs, self.qe = shapes, qs, qe
+        self.lo, self.hi, self.elo, self.ehi = _swept_boxes(shapes, qs, qe)
+        self.ends = np.arange(shapes.n)
+
+    def _edges_of(self, p: int) -> IntArray:
+        e = self.s.edges
+        return np.flatnonzero((e[:, 0] == p) | (e[:, 1] == p))
+
+    def moved(self, p: int) -> None:
+        """Recompute the boxes of particle ``p`` and of its edges."""
+        s, qs, qe = self.s, self.qs, self.qe
+        k = np.array([p])
+        self.lo[k], self.hi[k] = swept_boxes(*particle_boxes(qs[k], s.radii[k]),
+                                             *particle_boxes(qe[k], s.radii[k]))
+        e = self._edges_of(p)
+        if len(e):
+            self.elo[e], self.ehi[e] = swept_boxes(
+                *edge_boxes(qs, s.edges[e], s.edge_radii[e]),
+                *edge_boxes(qe, s.edges[e], s.edge_radii[e]))
+
+    def pairs_touching(self, p: int) -> list[tuple[int, int, int]]:
+        """Every pair involving particle ``p`` (as particle or edge end) that may touch."""
+        s, qs, qe = self.s, self.qs, self.qe
+        lo, hi, elo, ehi = self.lo, self.hi, self.elo, self.ehi
+        out: list[tuple[int, int, int]] = []
+        j = np.flatnonzero(overlap(lo, hi, lo[p], hi[p]))
+        j = j[j != p]
+        j = j[_pp_may_touch(s, qs, qe, np.full(len(j), p), j)]
+        out.extend((min(p, k), PP, max(p, k)) for k in j.tolist())
+        e = np.flatnonzero(overlap(elo, ehi, lo[p], hi[p]) & (s.edges[:, 0] != p)
+                           & (s.edges[:, 1] != p))
+        e = e[_pe_may_touch(s, qs, qe, np.full(len(e), p), e)]
+        out.extend((p, PE, k) for k in e.tolist())
+        for k in self._edges_of(p).tolist():
+            j = np.flatnonzero(overlap(lo, hi, elo[k], ehi[k]) & (self.ends != s.edges[k, 0])
+                               & (self.ends != s.edges[k, 1]))
+            j = j[_pe_may_touch(s, qs, qe, j, np.full(len(j), k))]
+            out.extend((q, PE, k) for q in j.tolist())
+        out.extend(_halfplane_pairs(s, qs, qe, np.array([p])))
+        return out
 
 
 class ContinuousTimeCollisions:
@@ -333,6 +359,7 @@ class ContinuousTimeCollisions:
         st = _State(x_old, x_new, v_new)
         queue = swept_pairs(s, st.qs, st.qe)  # sorted: already a heap
         queued = set(queue)
+        sweeps = _Sweeps(s, st.qs, st.qe)
         out: list[Impulse] = []
         while queue:
             ev = heapq.heappop(queue)
@@ -345,7 +372,9 @@ class ContinuousTimeCollisions:
                                    self.cfactor)
             # moved particles sweep new boxes: visit the new pairs still ahead of us
             for p in moved:
-                for new in _pairs_touching(s, st.qs, st.qe, p):
+                sweeps.moved(p)
+            for p in moved:
+                for new in sweeps.pairs_touching(p):
                     if new > ev and new not in queued:
                         queued.add(new)
                         heapq.heappush(queue, new)
