@@ -16,13 +16,12 @@ Each row first checks that both broad phases produce the same state after a few 
 from __future__ import annotations
 
 import argparse
-import time
-from collections.abc import Callable
-
 import numpy as np
 
 from fosssim.scene import Collision, ForceSpec, Halfplane, Integrator, Particle, Scene
 from fosssim.simulation import Simulation
+
+from bench_core import timed  # steps per second after a warm-up, same rule as the core rows
 
 
 def gas_in_a_box(n: int, ctype: str, detection: str, seed: int = 0) -> Scene:
@@ -40,16 +39,6 @@ def gas_in_a_box(n: int, ctype: str, detection: str, seed: int = 0) -> Scene:
                  particles=ps, halfplanes=walls,
                  forces=[ForceSpec(type="simplegravity", fx=0.0, fy=-9.8)],
                  collision=Collision(type=ctype), collisiondetection=detection)
-
-
-def timed(step: Callable[[], object], min_seconds: float, min_steps: int) -> float:
-    """Steps per second: run ``step`` until both minimums are met (after one warm-up)."""
-    step()
-    n, start = 0, time.perf_counter()
-    while n < min_steps or time.perf_counter() - start < min_seconds:
-        step()
-        n += 1
-    return n / (time.perf_counter() - start)
 
 
 def row(n: int, ctype: str) -> tuple[float, float, int]:

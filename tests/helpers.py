@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
-from fosssim.scene import Edge, ForceSpec, Integrator, Particle, Scene
+from fosssim.io.xml import parse_scene
+from fosssim.scene import Edge, ForceSpec, Integrator, Particle, Scene, SceneError
 
 
 def random_scene(rng: np.random.Generator, n: int, forces: list[ForceSpec],
@@ -27,3 +29,15 @@ def spring_pair(k: float = 10.0, l0: float = 1.0, b: float = 0.0, stretch: float
                  particles=[Particle(m=m, px=-x), Particle(m=m, px=x)],
                  edges=[Edge(i=0, j=1)],
                  forces=[ForceSpec(type="springforce", edge=0, k=k, l0=l0, b=b)])
+
+
+def error_of(text: str) -> SceneError:
+    """The SceneError that reading ``text`` as the file "bad.xml" raises."""
+    with pytest.raises(SceneError) as info:
+        parse_scene(text, "bad.xml")
+    return info.value
+
+
+def line_of(text: str, needle: str) -> int:
+    """The 1-based number of the first line of ``text`` containing ``needle``."""
+    return next(k for k, line in enumerate(text.splitlines(), 1) if needle in line)

@@ -50,3 +50,36 @@ def oracle_path(rel: str) -> Path:
     p = d / rel
     assert p.exists(), f"oracle file {p} does not exist (FOSSSIM_ORACLE_DIR={d})"
     return p
+
+
+def oracle_reference(rel: str):  # type: ignore[no-untyped-def]
+    """(scene, reference trajectory) of the oracle scene ``rel`` (e.g. "t2m1/.../test00.xml")."""
+    from fosssim.io import load_scene
+    from fosssim.io.trajectory import read_bin
+
+    path = oracle_path(rel)
+    scene = load_scene(path)
+    return scene, read_bin(path.with_suffix(".bin"), len(scene.particles), scene.records_impulses)
+
+
+def assert_reference_passes_grading(rel: str) -> None:
+    """The course's reference trajectory of ``rel`` grades PASS over all its steps."""
+    from fosssim.grading import grade
+    from fosssim.simulation import Simulation
+
+    scene, ref = oracle_reference(rel)
+    report = grade(Simulation(scene), ref)
+    assert report.passed, report.summary()
+    assert report.steps == scene.num_steps
+
+
+def run_oracle_scene(rel: str, out: Path, *args: str):  # type: ignore[no-untyped-def]
+    """``fosssim run`` the oracle scene ``rel`` into ``out`` (.bin); the trajectory it wrote."""
+    from fosssim.cli import main
+    from fosssim.io import load_scene
+    from fosssim.io.trajectory import read_bin
+
+    path = oracle_path(rel)
+    assert main(["run", str(path), "-o", str(out), "--quiet", *args]) == 0
+    scene = load_scene(path)
+    return read_bin(out, len(scene.particles), scene.records_impulses)

@@ -7,12 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fosssim.cli import main
-from fosssim.grading import grade
-from fosssim.io import load_scene
-from fosssim.io.trajectory import read_bin
 from fosssim.simulation import Simulation
-from oracle import oracle_cases, oracle_path
+from oracle import assert_reference_passes_grading, oracle_cases, run_oracle_scene
+from oracle import oracle_reference as reference
 
 THEME2 = oracle_cases("t2m1", "t2m2", "t2m3")
 
@@ -46,19 +43,10 @@ THRESHOLD_CONTACTS: dict[str, set[int]] = {
 }
 
 
-def reference(rel: str):  # type: ignore[no-untyped-def]
-    path = oracle_path(rel)
-    scene = load_scene(path)
-    return scene, read_bin(path.with_suffix(".bin"), len(scene.particles), scene.records_impulses)
-
-
 @pytest.mark.oracle
 @pytest.mark.parametrize("rel", THEME2)
 def test_reference_trajectory_passes_grading(rel: str) -> None:
-    scene, ref = reference(rel)
-    report = grade(Simulation(scene), ref)
-    assert report.passed, report.summary()
-    assert report.steps == scene.num_steps
+    assert_reference_passes_grading(rel)
 
 
 @pytest.mark.oracle
@@ -67,12 +55,8 @@ def test_run_reproduces_reference_trajectory(rel: str, tmp_path: Path,
                                              capsys: pytest.CaptureFixture[str]) -> None:
     scene, ref = reference(rel)
     tol, seconds, _why = LOOSER.get(rel, (1e-10, None, ""))
-    out = tmp_path / "out.bin"
-    args = ["run", str(oracle_path(rel)), "-o", str(out), "--quiet"]
-    if seconds is not None:
-        args += ["--duration", str(seconds)]
-    assert main(args) == 0
-    mine = read_bin(out, len(scene.particles), scene.records_impulses)
+    more = [] if seconds is None else ["--duration", str(seconds)]
+    mine = run_oracle_scene(rel, tmp_path / "out.bin", *more)
     frames = mine.num_frames if seconds is not None else ref.num_frames
     assert mine.num_frames == frames and frames > 1
     scale = max(1.0, float(np.abs(ref.x).max()), float(np.abs(ref.v).max()))

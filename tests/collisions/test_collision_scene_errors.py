@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from fosssim.io.xml import parse_scene
-from fosssim.scene import SceneError
+from helpers import error_of, line_of
 
 SCENE = """<scene>
   <duration time="1.0"/>
@@ -23,16 +23,6 @@ def scene_text(collision: str = '<collision type="simple"/>', radius: str = "0.1
                edge_radius: str = "0.015", nx: str = "0.0", ny: str = "1.0") -> str:
     return SCENE.format(collision=collision, radius=radius, edge_radius=edge_radius,
                         nx=nx, ny=ny)
-
-
-def error_of(text: str) -> SceneError:
-    with pytest.raises(SceneError) as info:
-        parse_scene(text, "bad.xml")
-    return info.value
-
-
-def line_of(text: str, needle: str) -> int:
-    return next(k for k, line in enumerate(text.splitlines(), 1) if needle in line)
 
 
 def test_the_base_scene_is_fine() -> None:

@@ -10,6 +10,7 @@ from fosssim.io import load_scene
 from fosssim.io.json import parse_scene_json, scene_to_json
 from fosssim.io.xml import parse_scene, read_scene, scene_to_xml
 from fosssim.scene import SceneError
+from helpers import error_of, line_of
 from oracle import oracle_cases, oracle_path
 
 GOOD = """<scene>
@@ -66,16 +67,6 @@ def test_every_course_scene_loads_and_round_trips(rel: str, tmp_path: Path) -> N
     (tmp_path / "a.xml").write_text(scene_to_xml(s))
     assert load_scene(tmp_path / "a.json") == s
     assert load_scene(tmp_path / "a.xml") == s
-
-
-def error_of(text: str) -> SceneError:
-    with pytest.raises(SceneError) as info:
-        parse_scene(text, "bad.xml")
-    return info.value
-
-
-def line_of(text: str, needle: str) -> int:
-    return next(k for k, line in enumerate(text.splitlines(), 1) if needle in line)
 
 
 BAD = [

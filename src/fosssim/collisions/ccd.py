@@ -29,8 +29,6 @@ from __future__ import annotations
 
 import heapq
 import math
-from typing import TYPE_CHECKING
-
 import numpy as np
 from numpy.typing import NDArray
 
@@ -38,12 +36,9 @@ from fosssim.collisions import response
 from fosssim.collisions.broadphase import overlap
 from fosssim.collisions.geometry import (dot, edge_boxes, norm, particle_boxes,
                                          segment_closest, swept_boxes)
-from fosssim.collisions.narrowphase import Shapes
+from fosssim.collisions.narrowphase import ImpulseHandler, Shapes
 from fosssim.collisions.polynomial import first_time
 from fosssim.impulse import PE, PH, PP, Impulse
-
-if TYPE_CHECKING:
-    from fosssim.system import System
 
 __all__ = ["pp_polynomials", "pe_polynomials", "ph_polynomials", "detect", "Hit",
            "ContinuousTimeCollisions", "swept_pairs", "apply_response"]
@@ -344,14 +339,8 @@ class _Sweeps:
         return out
 
 
-class ContinuousTimeCollisions:
+class ContinuousTimeCollisions(ImpulseHandler):
     """The ``continuous-time`` handler: sequential first-contact impulses, records with times."""
-
-    def __init__(self, system: System):
-        self.shapes = Shapes(system)
-        c = system.scene.collision
-        assert c is not None
-        self.cfactor = (1.0 + c.COR) / 2.0
 
     def handle(self, x_old: FloatArray, v_old: FloatArray, x_new: FloatArray,
                v_new: FloatArray, dt: float) -> list[Impulse]:

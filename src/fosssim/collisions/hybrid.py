@@ -20,17 +20,13 @@ The original's hybrid handler writes no impulse records.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from fosssim.collisions.ccd import Hit, _State, apply_response, detect, swept_pairs
-from fosssim.collisions.narrowphase import Shapes
-from fosssim.impulse import PE, PH, PP, Impulse
-
-if TYPE_CHECKING:
-    from fosssim.system import System
+from fosssim.collisions.narrowphase import ImpulseHandler, Shapes
+from fosssim.impulse import PE, PP, Impulse
 
 __all__ = ["HybridCollisions", "Zone", "grow_zones", "rigid_zone_motion"]
 
@@ -103,15 +99,8 @@ def _same_zones(a: list[Zone], b: list[Zone]) -> bool:
     return len(a) == len(b) and set(a) == set(b)
 
 
-class HybridCollisions:
+class HybridCollisions(ImpulseHandler):
     """The ``hybrid`` handler (the penalty force is added by ``forces_for``)."""
-
-    def __init__(self, system: System):
-        self.shapes = Shapes(system)
-        c = system.scene.collision
-        assert c is not None
-        self.cfactor = (1.0 + c.COR) / 2.0
-        self.maxiters = c.maxiters
 
     def _impulse_passes(self, qs: FloatArray, qe: FloatArray, v: FloatArray,
                         dt: float) -> bool:

@@ -24,7 +24,7 @@ from fosssim.impulse import PE, PH, PP
 if TYPE_CHECKING:
     from fosssim.system import System
 
-__all__ = ["Shapes", "Contacts", "overlaps", "visiting_order"]
+__all__ = ["Shapes", "ImpulseHandler", "Contacts", "overlaps", "visiting_order"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -44,6 +44,17 @@ class Shapes:
         self.mass = system.m[0::2].copy()
         self.M = response_masses(self.mass, self.fixed)  # inf for fixed particles
         self.detect = broadphase.detector(system.scene.collisiondetection)
+
+
+class ImpulseHandler:
+    """What every impulse-based handler starts from: the shapes and (1 + COR) / 2."""
+
+    def __init__(self, system: System):
+        self.shapes = Shapes(system)
+        c = system.scene.collision
+        assert c is not None
+        self.cfactor = (1.0 + c.COR) / 2.0
+        self.maxiters = c.maxiters
 
 
 @dataclass

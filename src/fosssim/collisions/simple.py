@@ -10,32 +10,21 @@ each re-tested with the current velocities and answered at once.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 from numpy.typing import NDArray
 
 from fosssim.collisions import response
 from fosssim.collisions.geometry import dot
-from fosssim.collisions.narrowphase import Shapes, overlaps
-from fosssim.impulse import PE, PH, PP, Impulse
-
-if TYPE_CHECKING:
-    from fosssim.system import System
+from fosssim.collisions.narrowphase import ImpulseHandler, overlaps
+from fosssim.impulse import PE, PP, Impulse
 
 __all__ = ["SimpleCollisions"]
 
 FloatArray = NDArray[np.float64]
 
 
-class SimpleCollisions:
+class SimpleCollisions(ImpulseHandler):
     """The ``simple`` handler: ``handle`` changes ``v_new`` in place, returns the impulses."""
-
-    def __init__(self, system: System):
-        self.shapes = Shapes(system)
-        c = system.scene.collision
-        assert c is not None
-        self.cfactor = (1.0 + c.COR) / 2.0
 
     def handle(self, x_old: FloatArray, v_old: FloatArray, x_new: FloatArray,
                v_new: FloatArray, dt: float) -> list[Impulse]:
