@@ -39,8 +39,10 @@ def segment_closest(p: FloatArray, a: FloatArray, b: FloatArray) -> tuple[FloatA
     the closest points ``a + alpha (b - a)`` (K, 2), as the original computes them.
     """
     ab = b - a
-    alpha = dot(p - a, ab) / dot(ab, ab)
-    alpha = np.minimum(1.0, np.maximum(0.0, alpha))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        alpha = dot(p - a, ab) / dot(ab, ab)
+    # fmax/fmin turn the 0/0 of a zero-length edge into 0, as the original's clamp does
+    alpha = np.fmin(1.0, np.fmax(0.0, alpha))
     return alpha, a + alpha[:, None] * ab
 
 

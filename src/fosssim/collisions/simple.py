@@ -37,7 +37,7 @@ class SimpleCollisions(ImpulseHandler):
         for k in range(len(contacts)):
             kind, i, o = int(contacts.kind[k]), int(contacts.i[k]), int(contacts.other[k])
             n = contacts.n[k:k + 1]
-            nhat = n / contacts.dist[k]
+            nhat = n / contacts.dist[k] if contacts.dist[k] > 0 else n  # n = 0 never approaches
             if kind == PP:
                 if not dot(V[i] - V[o], n[0]) > 0:
                     continue
