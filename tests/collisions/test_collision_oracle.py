@@ -98,3 +98,25 @@ def test_threshold_exceptions_are_real() -> None:
     theirs = {i.key for i in ref.impulses[71]}
     assert mine != theirs and mine >= theirs
     assert np.abs(frames[71].v - ref.v[71]).max() < 1e-12
+
+
+def test_grading_compares_continuous_time_normals_but_not_times() -> None:
+    """As the t2m2 grader: keys both ways, normals to 1e-9, the time field ignored."""
+    from dataclasses import replace
+
+    from fosssim.grading import grade
+
+    rel = "t2m2/ContinuousTimeTests/test00.xml"
+    if rel not in {p.values[0] for p in THEME2 if p.values[0]}:
+        pytest.skip("the course's oracle is not here")
+    scene, ref = reference(rel)
+    k = next(k for k, imps in enumerate(ref.impulses) if imps)
+    first = ref.impulses[k][0]
+    for change, passes in ((dict(time=first.time + 0.25), True),
+                           (dict(n=(first.n[0] + 1e-7, first.n[1])), False),
+                           (dict(i2=first.i2 + 1), False)):
+        ref.impulses[k][0] = replace(first, **change)
+        report = grade(Simulation(scene), ref)
+        assert report.passed == passes, (change, report.summary())
+        assert report.impulse_mismatches == (0 if passes else 1)
+    ref.impulses[k][0] = first
