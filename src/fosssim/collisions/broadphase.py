@@ -126,7 +126,9 @@ def _cell_size(lo: FloatArray, hi: FloatArray) -> float:
     ext = (hi - lo).max(axis=1)
     h = float(np.percentile(ext, 90)) if len(ext) else 1.0
     span = float((hi.max(axis=0) - lo.min(axis=0)).max()) if len(ext) else 1.0
-    return max(h, 1e-3 * span, 1e-12)
+    # At most 1e9 cells a side keeps cell keys (x * rows + y) inside int64; a coarser
+    # floor would let one far-away particle put all the others into a single cell.
+    return max(h, 1e-9 * span, 1e-300)
 
 
 def grid(p_lo: FloatArray, p_hi: FloatArray, e_lo: FloatArray, e_hi: FloatArray,
