@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import heapq
 import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -40,7 +41,7 @@ from fosssim.collisions.narrowphase import ImpulseHandler, Shapes
 from fosssim.collisions.polynomial import first_time
 from fosssim.impulse import PE, PH, PP, Impulse
 
-__all__ = ["pp_polynomials", "pe_polynomials", "ph_polynomials", "detect", "Hit",
+__all__ = ["pp_polynomials", "pe_polynomials", "ph_polynomials", "detect", "Hit", "StepMotion",
            "ContinuousTimeCollisions", "swept_pairs", "apply_response"]
 
 FloatArray = NDArray[np.float64]
@@ -126,7 +127,7 @@ def pe_polynomials(x1: Vec, x2: Vec, x3: Vec, dx1: Vec, dx2: Vec, dx3: Vec,
     return [overlap, A, left, approach]
 
 
-class _State:
+class StepMotion:
     """Start positions, current end positions and velocities as (N, 2) views."""
 
     def __init__(self, qs: FloatArray, qe: FloatArray, v: FloatArray):
@@ -139,7 +140,7 @@ class _State:
         return (float(s[0]), float(s[1])), (float(e[0] - s[0]), float(e[1] - s[1]))
 
 
-def detect(shapes: Shapes, st: _State, kind: int, i: int, o: int) -> Hit | None:
+def detect(shapes: Shapes, st: StepMotion, kind: int, i: int, o: int) -> Hit | None:
     """First contact (time, normal) of one pair over the step, or None."""
     x1, d1 = st.motion(i)
     if kind == PP:
@@ -345,7 +346,7 @@ class ContinuousTimeCollisions(ImpulseHandler):
     def handle(self, x_old: FloatArray, v_old: FloatArray, x_new: FloatArray,
                v_new: FloatArray, dt: float) -> list[Impulse]:
         s = self.shapes
-        st = _State(x_old, x_new, v_new)
+        st = StepMotion(x_old, x_new, v_new)
         queue = swept_pairs(s, st.qs, st.qe)  # sorted: already a heap
         queued = set(queue)
         sweeps = _Sweeps(s, st.qs, st.qe)

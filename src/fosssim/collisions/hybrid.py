@@ -24,7 +24,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from fosssim.collisions.ccd import Hit, _State, apply_response, detect, swept_pairs
+from fosssim.collisions.ccd import Hit, StepMotion, apply_response, detect, swept_pairs
 from fosssim.collisions.narrowphase import ImpulseHandler, Shapes
 from fosssim.impulse import PE, PP, Impulse
 
@@ -37,7 +37,7 @@ Zone = tuple[frozenset[int], bool]  # (particles, touches a halfplane)
 
 def detect_all(shapes: Shapes, qs: FloatArray, qe: FloatArray) -> list[Contact]:
     """Every contact over the motion qs -> qe ((N, 2) arrays), in visiting order."""
-    st = _State(qs, qe, qe)  # velocities are not read by detection
+    st = StepMotion(qs, qe, qe)  # velocities are not read by detection
     out = []
     for i, kind, o in swept_pairs(shapes, qs, qe):
         hit = detect(shapes, st, kind, i, o)
