@@ -19,7 +19,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-__all__ = ["Triplets", "Assembler", "local_pattern", "pair_dofs"]
+__all__ = ["Triplets", "Assembler", "local_pattern", "pair_dofs", "particle_dofs"]
 
 IntArray = NDArray[np.int64]
 FloatArray = NDArray[np.float64]
@@ -30,6 +30,18 @@ def pair_dofs(i: IntArray, j: IntArray) -> IntArray:
     i = np.asarray(i, dtype=np.int64)
     j = np.asarray(j, dtype=np.int64)
     return np.stack([2 * i, 2 * i + 1, 2 * j, 2 * j + 1], axis=1)
+
+
+def particle_dofs(*indices: IntArray) -> IntArray:
+    """Degrees of freedom of particle tuples: shape (K, 2d) = [2i, 2i+1, 2j, 2j+1, ...].
+
+    ``indices`` are d arrays of shape (K,) (e.g. a triangle's three vertices).
+    """
+    cols = []
+    for i in indices:
+        i = np.asarray(i, dtype=np.int64)
+        cols.extend((2 * i, 2 * i + 1))
+    return np.stack(cols, axis=1)
 
 
 def local_pattern(dofs: IntArray) -> tuple[IntArray, IntArray]:

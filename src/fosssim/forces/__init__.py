@@ -3,6 +3,9 @@
 from fosssim.forces.base import Force, Param
 from fosssim.forces.constant import ConstantForce
 from fosssim.forces.drag import DragDamping
+from fosssim.forces.elastic_bending import ElasticBodyBendingForce
+from fosssim.forces.elastic_cst import ElasticBodyCSTForce
+from fosssim.forces.elastic_spring import ElasticBodySpringForce
 from fosssim.forces.gravitational import GravitationalForce
 from fosssim.forces.simple_gravity import SimpleGravity
 from fosssim.forces.spring import SpringForce
@@ -17,4 +20,7 @@ __all__ = [
     "ConstantForce",
     "DragDamping",
     "VortexForce",
+    "ElasticBodySpringForce",
+    "ElasticBodyBendingForce",
+    "ElasticBodyCSTForce",
 ]

@@ -31,7 +31,7 @@ if TYPE_CHECKING:
     from fosssim.system import System
 
 __all__ = ["Param", "Force", "FloatArray", "IntArray", "pair_geometry", "pair_gradient",
-           "pair_blocks", "outer", "EYE2"]
+           "pair_blocks", "scatter", "outer", "EYE2"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -46,12 +46,14 @@ class Param:
 
     ``default`` is None for a required attribute, a number, or a function of
     (the parameters read so far, the scene) for defaults that depend on the
-    scene (e.g. rest positions taken from particle positions).
+    scene (e.g. rest positions taken from particle positions). Such a function
+    returns None where it cannot tell (e.g. its particle index is out of range);
+    the attribute then stays missing and the index's own problem is reported.
     """
 
     name: str
     kind: ParamKind = "float"
-    default: float | int | Callable[[Mapping[str, Any], Scene], float] | None = None
+    default: float | int | Callable[[Mapping[str, Any], Scene], float | None] | None = None
     rule: Rule = "any"
     doc: str = ""
 
@@ -136,7 +138,9 @@ class Force:
         out = dict(params)
         for p in cls.params:
             if p.name not in out and p.default is not None:
-                out[p.name] = p.default(out, scene) if callable(p.default) else p.default
+                value = p.default(out, scene) if callable(p.default) else p.default
+                if value is not None:  # None: not computable (e.g. a bad index, reported by checks)
+                    out[p.name] = value
         return out
 
     @classmethod
@@ -230,6 +234,15 @@ def pair_gradient(dofs_flat: IntArray, g: FloatArray, size: int) -> FloatArray:
     w[:, 0:2] = -g
     w[:, 2:4] = g
     return np.bincount(dofs_flat, weights=w.ravel(), minlength=size)
+
+
+def scatter(dofs_flat: IntArray, g: FloatArray, size: int) -> FloatArray:
+    """Sum per-instance local vectors ``g`` (K, d) into a dense (size,) array.
+
+    ``dofs_flat`` is the row-major ravel of the (K, d) degrees of freedom; each
+    entry sums its instances in file order (np.bincount adds in input order).
+    """
+    return np.bincount(dofs_flat, weights=g.ravel(), minlength=size)
 
 
 def pair_blocks(B: FloatArray) -> FloatArray:
