@@ -11,13 +11,13 @@ from collections.abc import Sequence
 from fosssim.cli.common import CliError, report_errors
 
 # Subcommand modules, in the order --help lists them.
-COMMANDS = ["run", "grade", "convert", "demo"]
+COMMANDS = ["run", "grade", "convert", "demo", "mesh"]
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="fosssim",
-        description="FOSSSim: run, grade and convert 2D particle-system scenes.",
+        description="FOSSSim: run, grade, convert and build 2D particle-system scenes.",
         epilog="Run 'fosssim COMMAND --help' for a command's options and examples.",
     )
     from fosssim import __version__

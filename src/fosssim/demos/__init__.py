@@ -12,7 +12,7 @@ from collections.abc import Callable
 from fosssim.scene import (Edge, ForceSpec, IndexedColor, Integrator, Particle, ParticlePath,
                            Scene, Viewport, validate)
 
-__all__ = ["DEMOS", "demo_names", "load_demo", "cloth"]
+__all__ = ["DEMOS", "demo_names", "load_demo", "cloth", "elastic_sheet"]
 
 
 def two_particle_spring() -> Scene:
@@ -112,12 +112,25 @@ def vortex() -> Scene:
                  particlecolors=colors, particlepaths=paths)
 
 
+def elastic_sheet() -> Scene:
+    """A cantilevered elastic sheet (constant strain triangles) sagging under gravity."""
+    from fosssim import mesh  # late: mesh builds on scene validation
+
+    return mesh.rectangle(
+        (2.0, 0.4), (20, 4), fixed="left",
+        material=mesh.Material(youngsmodulus=1000.0, poissonratio=0.3, density=1.0),
+        setup=mesh.Setup(integrator="implicit-euler", dt=0.01, duration=10.0, gravity=9.81),
+        description="An elastic sheet clamped on its left side, bending under its own weight "
+                    "(colours: stretched above, compressed below).")
+
+
 DEMOS: dict[str, Callable[[], Scene]] = {
     "spring": two_particle_spring,
     "pendulum-chain": pendulum_chain,
     "cloth": cloth,
     "orbit": orbit,
     "vortex": vortex,
+    "elastic-sheet": elastic_sheet,
 }
 
 

@@ -199,7 +199,8 @@ class Force:
             value = int(params[name])
             if value in seen:
                 return [Problem(cls.xml_name, index, name,
-                                f"particle {value} is repeated ('{seen[value]}' names it too)")]
+                                f"particle {value} is repeated ('{seen[value]}' names it too); "
+                                "expected different particles")]
             seen[value] = name
         return []
 

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fosssim.forces.base import EYE2, FloatArray, Force, IntArray, Param, scatter
+from fosssim.forces.base import FloatArray, Force, IntArray, Param, scatter
 from fosssim.registry import register_force
 from fosssim.scene import Problem, Scene
 from fosssim.sparse import Triplets, local_pattern, particle_dofs
@@ -174,10 +174,13 @@ class ElasticBodyCSTForce(Force):
         Q[:, 0, 0] = Q[:, 1, 1] = 1.0
         Q[:, 0, 1] = Q[:, 1, 0] = nu
         Q[:, 2, 2] = 2.0 * (1.0 - nu)
-        geometric = np.einsum("kan,kab,kbm->knm", self.beta, P, self.beta)  # (K, 3, 3)
-        local = np.einsum("kpi,kpq,kqj->kij", J, Q, J) \
-            + np.einsum("knm,cd->kncmd", geometric, EYE2).reshape(K, 6, 6)
-        H.add(self.rows, self.cols, 2.0 * self.k[:, None, None] * local)
+        local = J.transpose(0, 2, 1) @ (Q @ J)  # (K, 6, 6)
+        # + (beta^T P beta) (x) I2: the same 3x3 block on both coordinates
+        geometric = self.beta.transpose(0, 2, 1) @ P @ self.beta  # (K, 3, 3)
+        local[:, 0::2, 0::2] += geometric
+        local[:, 1::2, 1::2] += geometric
+        local *= 2.0 * self.k[:, None, None]
+        H.add(self.rows, self.cols, local)
 
     def triangles(self) -> IntArray:
         """The triangles as (K, 3) particle indices (i1, i2, i3)."""

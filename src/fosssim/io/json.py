@@ -12,7 +12,8 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from fosssim.scene import Problem, Scene, SceneError, check
+from fosssim import registry
+from fosssim.scene import ForceSpec, Problem, Scene, SceneError, check
 
 __all__ = ["scene_to_json", "scene_to_dict", "parse_scene_json", "scene_from_dict",
            "read_scene_json", "write_scene_json"]
@@ -55,11 +56,20 @@ def scene_from_dict(data: Any, file: str | None = None) -> Scene:
         scene = Scene.model_validate(data)
     except ValidationError as exc:
         raise SceneError([_problem_from_pydantic(e, file) for e in exc.errors()]) from None
+    scene.forces = [_with_defaults(f, scene) for f in scene.forces]
     problems = check(scene)
     if problems:
         raise SceneError([Problem(p.kind, p.index, p.attribute, p.message, file=file)
                           for p in problems])
     return scene
+
+
+def _with_defaults(f: ForceSpec, scene: Scene) -> ForceSpec:
+    """A force with its missing optional parameters filled in, as the XML reader does."""
+    cls = registry.force_class(f.type)
+    if cls is None:
+        return f  # reported by check()
+    return ForceSpec(type=f.type, **cls.fill_defaults(f.params, scene))
 
 
 def parse_scene_json(text: str, file: str | None = None) -> Scene:
