@@ -20,10 +20,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fosssim.forces.base import FloatArray, Force, IntArray, Param, outer, scatter
+from fosssim.forces.base import FloatArray, Param, outer, scatter
+from fosssim.forces.triple import TripleForce
 from fosssim.registry import register_force
 from fosssim.scene import Problem, Scene
-from fosssim.sparse import Triplets, local_pattern, particle_dofs
+from fosssim.sparse import Triplets
 
 if TYPE_CHECKING:
     from fosssim.system import System
@@ -42,7 +43,7 @@ def _angle_hessian(e: FloatArray, ee: FloatArray) -> FloatArray:
 
 
 @register_force
-class ElasticBodyBendingForce(Force):
+class ElasticBodyBendingForce(TripleForce):
     """Bending hinge at i2 between edges i1-i2 and i2-i3: W = alpha (theta - theta0)^2 / (2 L)."""
 
     xml_name = "elasticbodybendingforce"
@@ -57,22 +58,15 @@ class ElasticBodyBendingForce(Force):
 
     def __init__(self, instances: Sequence[Mapping[str, Any]], system: System):
         super().__init__(instances, system)
-        self.i1 = self.column(instances, "i1", np.int64)
-        self.i2 = self.column(instances, "i2", np.int64)
-        self.i3 = self.column(instances, "i3", np.int64)
         self.theta0 = self.column(instances, "theta0")
         # Rest edge lengths from the scene file's positions (frame 0), once.
         e1, e2 = self._edges(system.x0)
         rest = np.sqrt(np.einsum("ki,ki->k", e1, e1)) + np.sqrt(np.einsum("ki,ki->k", e2, e2))
         self.c = self.column(instances, "alpha") / rest  # (K,): W = c/2 (theta - theta0)^2
-        self.size = 2 * system.n
-        dofs = particle_dofs(self.i1, self.i2, self.i3)
-        self.dofs_flat = dofs.ravel()
-        self.rows, self.cols = local_pattern(dofs)
 
     @classmethod
     def check_instance(cls, params: Mapping[str, Any], index: int, scene: Scene) -> list[Problem]:
-        out = cls.distinct_particles(params, index, ("i1", "i2", "i3"))
+        out = super().check_instance(params, index, scene)
         if out:
             return out
         for a, b in (("i1", "i2"), ("i2", "i3")):
@@ -134,7 +128,3 @@ class ElasticBodyBendingForce(Force):
         local = self.c[:, None, None] * (outer(dtheta, dtheta)
                                          + (theta - self.theta0)[:, None, None] * d2theta)
         H.add(self.rows, self.cols, local)
-
-    def hinges(self) -> IntArray:
-        """The hinges as (K, 3) particle indices (i1, i2, i3)."""
-        return np.stack([self.i1, self.i2, self.i3], axis=1)

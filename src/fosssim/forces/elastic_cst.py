@@ -26,10 +26,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fosssim.forces.base import FloatArray, Force, IntArray, Param, scatter
+from fosssim.forces.base import FloatArray, IntArray, Param, scatter
+from fosssim.forces.triple import TripleForce
 from fosssim.registry import register_force
 from fosssim.scene import Problem, Scene
-from fosssim.sparse import Triplets, local_pattern, particle_dofs
+from fosssim.sparse import Triplets
 
 if TYPE_CHECKING:
     from fosssim.system import System
@@ -61,7 +62,7 @@ def _rest_param(vertex: int, axis: int) -> Param:
 
 
 @register_force
-class ElasticBodyCSTForce(Force):
+class ElasticBodyCSTForce(TripleForce):
     """Constant strain triangle (i1, i2, i3) of a linear isotropic material (StVK-like)."""
 
     xml_name = "elasticbodycstforce"
@@ -77,9 +78,6 @@ class ElasticBodyCSTForce(Force):
 
     def __init__(self, instances: Sequence[Mapping[str, Any]], system: System):
         super().__init__(instances, system)
-        self.i1 = self.column(instances, "i1", np.int64)
-        self.i2 = self.column(instances, "i2", np.int64)
-        self.i3 = self.column(instances, "i3", np.int64)
         E = self.column(instances, "youngsmodulus")
         self.nu = self.column(instances, "poissonratio")
         rest = np.stack([np.stack([self.column(instances, f"xb{k}x"),
@@ -92,14 +90,10 @@ class ElasticBodyCSTForce(Force):
         self.beta = np.stack([-(self.G[:, 0, :] + self.G[:, 1, :]), self.G[:, 0, :],
                               self.G[:, 1, :]], axis=2)
         self.k = E * area / (2.0 * (1.0 - self.nu * self.nu))
-        self.size = 2 * system.n
-        dofs = particle_dofs(self.i1, self.i2, self.i3)
-        self.dofs_flat = dofs.ravel()
-        self.rows, self.cols = local_pattern(dofs)
 
     @classmethod
     def check_instance(cls, params: Mapping[str, Any], index: int, scene: Scene) -> list[Problem]:
-        out = cls.distinct_particles(params, index, ("i1", "i2", "i3"))
+        out = super().check_instance(params, index, scene)
         nu = float(params["poissonratio"])
         if not -1.0 < nu < 1.0:
             out.append(Problem(cls.xml_name, index, "poissonratio", (
@@ -182,11 +176,6 @@ class ElasticBodyCSTForce(Force):
         local *= 2.0 * self.k[:, None, None]
         H.add(self.rows, self.cols, local)
 
-    def triangles(self) -> IntArray:
-        """The triangles as (K, 3) particle indices (i1, i2, i3)."""
-        return np.stack([self.i1, self.i2, self.i3], axis=1)
-
-
 def triangle_strain(system: System, x: FloatArray) -> tuple[IntArray, FloatArray]:
     """Per-triangle strain of the scene's CST forces, for colouring a drawing.
 
@@ -208,4 +197,4 @@ def triangle_strain(system: System, x: FloatArray) -> tuple[IntArray, FloatArray
     s_big = np.sqrt(np.maximum(1.0 + mean + radius, 0.0))
     s_small = np.sqrt(np.maximum(1.0 + mean - radius, 0.0))
     strain = np.where(np.abs(s_big - 1.0) >= np.abs(s_small - 1.0), s_big - 1.0, s_small - 1.0)
-    return force.triangles(), strain
+    return force.triples(), strain
