@@ -4,7 +4,8 @@ The pieces, bottom to top: :mod:`fosssim.scene` (what a file describes),
 :mod:`fosssim.system` (a scene compiled to arrays), :mod:`fosssim.forces` and
 :mod:`fosssim.integrators` (found by name through :mod:`fosssim.registry`),
 :mod:`fosssim.simulation` (the step loop), :mod:`fosssim.io` (XML, JSON,
-trajectories) and :mod:`fosssim.grading` (the course's grader).
+trajectories), :mod:`fosssim.grading` (the course's grader) and
+:mod:`fosssim.mesh` (elastic sheets and rods as scenes).
 """
 
 from fosssim.forces.base import Force, Param
