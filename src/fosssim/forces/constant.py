@@ -1,4 +1,4 @@
-"""A constant force on every particle (spec: "constant")."""
+"""A constant force on every particle (spec: "constant"), and the shared uniform-field base."""
 
 from __future__ import annotations
 
@@ -6,34 +6,50 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fosssim.forces.base import Instances, FloatArray, Force, Param
+from fosssim.forces.base import FloatArray, Force, Instances, Param
 from fosssim.registry import register_force
 
 if TYPE_CHECKING:
     from fosssim.system import System
 
 
-@register_force
-class ConstantForce(Force):
-    """The same force f on every particle (not mass-scaled): U = -sum_i f . x_i."""
+class UniformField(Force):
+    """The same vector (fx, fy) on every particle, times a per-particle weight.
 
-    xml_name = "constantforce"
-    order = 3
+    U = -sum_i w_i f . x_i, so +grad U on particle i is -w_i f. Each element of the
+    scene is one instance acting on all particles.
+    """
+
     has_hess_x = False
     params = (
-        Param("fx", doc="force, x component"),
-        Param("fy", doc="force, y component"),
+        Param("fx", doc="x component"),
+        Param("fy", doc="y component"),
     )
 
     def __init__(self, instances: Instances, system: System):
         super().__init__(instances, system)
         self.f = np.stack([self.column(instances, "fx"), self.column(instances, "fy")], axis=1)
+        self.w = self.weights(system)  # (2N,): each particle's weight, repeated for x and y
         self.n = system.n
 
+    def weights(self, system: System) -> FloatArray:
+        raise NotImplementedError
+
     def energy(self, x: FloatArray, v: FloatArray) -> float:
-        X = x.reshape(-1, 2)
-        return float(-sum(np.sum(X @ f) for f in self.f))
+        return float(-sum(np.dot(self.w, x * np.tile(f, self.n)) for f in self.f))
 
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
-        for f in self.f:
-            grad -= np.tile(f, self.n)
+        for f in self.f:  # one pass per element, vectorized over particles
+            grad -= self.w * np.tile(f, self.n)
+
+
+@register_force
+class ConstantForce(UniformField):
+    """The same force f on every particle (not mass-scaled): U = -sum_i f . x_i."""
+
+    xml_name = "constantforce"
+    order = 3
+    params = (Param("fx", doc="force, x component"), Param("fy", doc="force, y component"))
+
+    def weights(self, system: System) -> FloatArray:
+        return np.ones(2 * system.n)

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fosssim.forces.base import (Instances, EYE2, FloatArray, Force, Param, outer, pair_blocks,
+from fosssim.forces.base import (EYE2, FloatArray, Force, Instances, IntArray, Param, outer,
+                                 pair_blocks,
                                  pair_geometry)
 from fosssim.registry import register_force
 from fosssim.sparse import Scatter, Triplets, local_pattern, pair_dofs
@@ -34,9 +36,12 @@ class GravitationalForce(Force):
         m = system.m[0::2]
         self.Gmm = self.column(instances, "G") * m[self.i] * m[self.j]
         self.size = 2 * system.n
-        dofs = pair_dofs(self.i, self.j)
         self.scatter = Scatter.pairs(self.i, self.j, self.size)
-        self.rows, self.cols = local_pattern(dofs)
+
+    @cached_property
+    def pattern(self) -> tuple[IntArray, IntArray]:
+        """Rows and columns of the (K, 4, 4) local Hessians; built on first use only."""
+        return local_pattern(pair_dofs(self.i, self.j))
 
     @classmethod
     def check_instance(cls, params, index, scene):  # type: ignore[no-untyped-def]
@@ -54,4 +59,4 @@ class GravitationalForce(Force):
     def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
         _, l, n = pair_geometry(x, self.i, self.j)
         B = (self.Gmm / l**3)[:, None, None] * (EYE2 - 3.0 * outer(n, n))
-        H.add(self.rows, self.cols, pair_blocks(B))
+        H.add(*self.pattern, pair_blocks(B))

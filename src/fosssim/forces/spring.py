@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fosssim.forces.base import (Instances, EYE2, FloatArray, Force, Param, outer, pair_blocks,
+from fosssim.forces.base import (EYE2, FloatArray, Force, Instances, IntArray, Param, outer,
+                                 pair_blocks,
                                  pair_geometry)
 from fosssim.registry import register_force
 from fosssim.sparse import Scatter, Triplets, local_pattern, pair_dofs
@@ -39,9 +41,12 @@ class SpringForce(Force):
         self.b = self.column(instances, "b")
         self.damped = bool(np.any(self.b != 0))
         self.size = 2 * system.n
-        dofs = pair_dofs(self.i, self.j)
         self.scatter = Scatter.pairs(self.i, self.j, self.size)
-        self.rows, self.cols = local_pattern(dofs)
+
+    @cached_property
+    def pattern(self) -> tuple[IntArray, IntArray]:
+        """Rows and columns of the (K, 4, 4) local Hessians; built on first use only."""
+        return local_pattern(pair_dofs(self.i, self.j))
 
     def energy(self, x: FloatArray, v: FloatArray) -> float:
         _, l, _ = pair_geometry(x, self.i, self.j)
@@ -69,8 +74,8 @@ class SpringForce(Force):
             h = -(self.b / l)[:, None, None] * np.einsum(
                 "kab,kbc->kac", outer(n, dv) + ndv[:, None, None] * EYE2, P)
             B = B - h
-        H.add(self.rows, self.cols, pair_blocks(B))
+        H.add(*self.pattern, pair_blocks(B))
 
     def add_hess_v(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
         _, _, n = pair_geometry(x, self.i, self.j)
-        H.add(self.rows, self.cols, pair_blocks(self.b[:, None, None] * outer(n, n)))
+        H.add(*self.pattern, pair_blocks(self.b[:, None, None] * outer(n, n)))
