@@ -8,8 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from fosssim.forces.base import (EYE2, FloatArray, Force, Instances, IntArray, Param, outer,
-                                 pair_blocks,
-                                 pair_geometry)
+                                 pair_blocks, pair_geometry)
 from fosssim.registry import register_force
 from fosssim.sparse import Scatter, Triplets, local_pattern, pair_dofs
 
