@@ -50,6 +50,7 @@ class Simulation:
         self.v: FloatArray = self.system.v0.copy()
         self.step_index = 0
         self.impulses: list[Impulse] = []
+        self.diverged_at: int | None = None  # first step whose state was not finite
 
     @property
     def t(self) -> float:
@@ -61,6 +62,7 @@ class Simulation:
 
     def reset(self) -> None:
         self.set_state(self.system.x0, self.system.v0, 0)
+        self.diverged_at = None
 
     def set_state(self, x: FloatArray, v: FloatArray, step_index: int | None = None) -> None:
         """Replace the state (copied); ``step_index`` sets the clock if given."""
@@ -73,13 +75,18 @@ class Simulation:
     def step(self) -> list[Impulse]:
         """Advance one step; returns (and keeps in ``impulses``) this step's impulses."""
         x_old, v_old = self.x, self.v
-        x_new, v_new = self.integrate(self.system, x_old, v_old, self.dt)
-        impulses: list[Impulse] = []
-        if self.collisions is not None:
-            x_new, v_new = x_new.copy(), v_new.copy()
-            impulses = self.collisions.handle(x_old, v_old, x_new, v_new, self.dt)
+        # A blown-up state turns into inf/nan; that is reported once (diverged_at), not warned
+        # about by numpy at every operation.
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            x_new, v_new = self.integrate(self.system, x_old, v_old, self.dt)
+            impulses: list[Impulse] = []
+            if self.collisions is not None:
+                x_new, v_new = x_new.copy(), v_new.copy()
+                impulses = self.collisions.handle(x_old, v_old, x_new, v_new, self.dt)
         self.x, self.v = x_new, v_new
         self.step_index += 1
+        if self.diverged_at is None and not (np.isfinite(x_new).all() and np.isfinite(v_new).all()):
+            self.diverged_at = self.step_index
         self.impulses = impulses
         return impulses
 
@@ -99,10 +106,12 @@ class Simulation:
 
     # --- read-outs --------------------------------------------------------------
     def kinetic_energy(self) -> float:
-        return self.system.kinetic_energy(self.v)
+        with np.errstate(over="ignore", invalid="ignore"):
+            return self.system.kinetic_energy(self.v)
 
     def potential_energy(self) -> float:
-        return self.system.potential_energy(self.x, self.v)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            return self.system.potential_energy(self.x, self.v)
 
     def momentum(self) -> FloatArray:
         return self.system.momentum(self.v)

@@ -99,3 +99,14 @@ def test_help_has_examples(command: str, capsys: pytest.CaptureFixture[str]) -> 
 def test_demo_runs_every_demo(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["demo", "spring"]) == 0
     assert "spring" in capsys.readouterr().out
+
+
+def test_a_blown_up_run_says_where(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    p = tmp_path / "stiff.xml"
+    p.write_text('<scene><duration time="50"/><integrator type="explicit-euler" dt="0.1"/>'
+                 '<particle m="1" px="0" py="0" vx="0" vy="0" fixed="0"/>'
+                 '<particle m="1" px="1.5" py="0" vx="0" vy="0" fixed="0"/><edge i="0" j="1"/>'
+                 '<springforce edge="0" k="1000" l0="1"/></scene>')
+    assert main(["run", str(p), "--quiet"]) == 0
+    err = capsys.readouterr().err
+    assert "blew up at step" in err and "RuntimeWarning" not in err

@@ -7,7 +7,7 @@ import math
 import time
 from pathlib import Path
 
-from fosssim.cli.common import CliError, load, progress_bar
+from fosssim.cli.common import CliError, load, progress_bar, warn
 
 NAME = "run"
 HELP = "run a scene headless and write its trajectory"
@@ -83,4 +83,8 @@ def main(args: argparse.Namespace) -> int:
     if out is not None:
         parts.append(f"wrote {out}")
     print(", ".join(parts))
+    if sim.diverged_at is not None:
+        warn(f"the simulation blew up at step {sim.diverged_at} (t = {sim.diverged_at * sim.dt:g} s):"
+             " positions or velocities stopped being finite numbers; try a smaller dt or an"
+             " implicit integrator")
     return 0

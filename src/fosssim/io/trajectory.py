@@ -92,6 +92,8 @@ def read_bin(path: str | Path, n: int, with_impulses: bool) -> Trajectory:
         data = path.read_bytes()
     except OSError as exc:
         raise TrajectoryError(f"cannot read trajectory {path}: {exc.strerror}") from None
+    if n == 0:
+        raise TrajectoryError(f"{path}: the scene has no particles, so there is nothing to read")
     state = 32 * n  # x and v: 4N float64
     if not with_impulses:
         if state == 0 or len(data) % state != 0 or not data:
