@@ -15,12 +15,12 @@ and with A = d2phi(e1), B = d2phi(e2) the Hessian of theta in (x1, x2, x3) is
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fosssim.forces.base import FloatArray, Param, outer, scatter
+from fosssim.forces.base import FloatArray, Instances, Param, outer, symmetric
 from fosssim.forces.triple import TripleForce
 from fosssim.registry import register_force
 from fosssim.scene import Problem, Scene
@@ -56,7 +56,7 @@ class ElasticBodyBendingForce(TripleForce):
         Param("theta0", doc="rest turning angle in radians, from e1 to e2, counterclockwise"),
     )
 
-    def __init__(self, instances: Sequence[Mapping[str, Any]], system: System):
+    def __init__(self, instances: Instances, system: System):
         super().__init__(instances, system)
         self.theta0 = self.column(instances, "theta0")
         # Rest edge lengths from the scene file's positions (frame 0), once.
@@ -106,8 +106,7 @@ class ElasticBodyBendingForce(TripleForce):
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
         e1, e2, theta = self._angle(x)
         _, _, dtheta = self._angle_gradient(e1, e2)
-        grad += scatter(self.dofs_flat, (self.c * (theta - self.theta0))[:, None] * dtheta,
-                        self.size)
+        grad += self.scatter((self.c * (theta - self.theta0))[:, None] * dtheta)
 
     def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
         e1, e2, theta = self._angle(x)
@@ -127,4 +126,4 @@ class ElasticBodyBendingForce(TripleForce):
         # W = c/2 (theta - theta0)^2: H = c (dtheta dtheta^T + (theta - theta0) d2theta)
         local = self.c[:, None, None] * (outer(dtheta, dtheta)
                                          + (theta - self.theta0)[:, None, None] * d2theta)
-        H.add(self.rows, self.cols, local)
+        H.add(*self.pattern, symmetric(local))

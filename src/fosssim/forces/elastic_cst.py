@@ -21,12 +21,12 @@ exact, since eps is quadratic in x.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fosssim.forces.base import FloatArray, IntArray, Param, scatter
+from fosssim.forces.base import FloatArray, Instances, IntArray, Param, symmetric
 from fosssim.forces.triple import TripleForce
 from fosssim.registry import register_force
 from fosssim.scene import Problem, Scene
@@ -76,7 +76,7 @@ class ElasticBodyCSTForce(TripleForce):
         *(_rest_param(k, a) for k in (1, 2, 3) for a in (0, 1)),
     )
 
-    def __init__(self, instances: Sequence[Mapping[str, Any]], system: System):
+    def __init__(self, instances: Instances, system: System):
         super().__init__(instances, system)
         E = self.column(instances, "youngsmodulus")
         self.nu = self.column(instances, "poissonratio")
@@ -149,7 +149,7 @@ class ElasticBodyCSTForce(TripleForce):
         F = self.deformation(x)
         _, _, _, P = self._stress(F)
         g = 2.0 * self.k[:, None, None] * (F @ P @ self.beta)  # (K, 2 coords, 3 vertices)
-        grad += scatter(self.dofs_flat, g.transpose(0, 2, 1), self.size)
+        grad += self.scatter(g.transpose(0, 2, 1))
 
     def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
         F = self.deformation(x)
@@ -174,7 +174,7 @@ class ElasticBodyCSTForce(TripleForce):
         local[:, 0::2, 0::2] += geometric
         local[:, 1::2, 1::2] += geometric
         local *= 2.0 * self.k[:, None, None]
-        H.add(self.rows, self.cols, local)
+        H.add(*self.pattern, symmetric(local))
 
 def triangle_strain(system: System, x: FloatArray) -> tuple[IntArray, FloatArray]:
     """Per-triangle strain of the scene's CST forces, for colouring a drawing.

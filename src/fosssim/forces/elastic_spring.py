@@ -7,16 +7,17 @@ piece of the same rod is softer).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
+from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fosssim.forces.base import (EYE2, FloatArray, Force, Param, outer, pair_blocks,
-                                 pair_geometry, pair_gradient)
+from fosssim.forces.base import (EYE2, FloatArray, Force, Instances, IntArray, Param, outer,
+                                 pair_blocks, pair_geometry)
 from fosssim.registry import register_force
 from fosssim.scene import Problem, Scene
-from fosssim.sparse import Triplets, local_pattern, pair_dofs
+from fosssim.sparse import Scatter, Triplets, local_pattern, pair_dofs
 
 if TYPE_CHECKING:
     from fosssim.system import System
@@ -35,16 +36,18 @@ class ElasticBodySpringForce(Force):
         Param("l0", rule="positive", doc="rest length"),
     )
 
-    def __init__(self, instances: Sequence[Mapping[str, Any]], system: System):
+    def __init__(self, instances: Instances, system: System):
         super().__init__(instances, system)
         self.i = self.column(instances, "i1", np.int64)
         self.j = self.column(instances, "i2", np.int64)
         self.l0 = self.column(instances, "l0")
         self.k = self.column(instances, "alpha") / self.l0  # (K,) stiffness
-        self.size = 2 * system.n
-        dofs = pair_dofs(self.i, self.j)
-        self.dofs_flat = dofs.ravel()
-        self.rows, self.cols = local_pattern(dofs)
+        self.scatter = Scatter.pairs(self.i, self.j, 2 * system.n)
+
+    @cached_property
+    def pattern(self) -> tuple[IntArray, IntArray]:
+        """Rows and columns of the (K, 4, 4) local Hessians; built on first use only."""
+        return local_pattern(pair_dofs(self.i, self.j))
 
     @classmethod
     def check_instance(cls, params: Mapping[str, Any], index: int, scene: Scene) -> list[Problem]:
@@ -57,10 +60,10 @@ class ElasticBodySpringForce(Force):
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
         _, l, n = pair_geometry(x, self.i, self.j)
         # +grad W on i2 is (alpha/l0)(l - l0) n; on i1 the opposite.
-        grad += pair_gradient(self.dofs_flat, (self.k * (l - self.l0))[:, None] * n, self.size)
+        grad += self.scatter((self.k * (l - self.l0))[:, None] * n)
 
     def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
         _, l, n = pair_geometry(x, self.i, self.j)
         nn = outer(n, n)
         B = self.k[:, None, None] * (nn + ((l - self.l0) / l)[:, None, None] * (EYE2 - nn))
-        H.add(self.rows, self.cols, pair_blocks(B))
+        H.add(*self.pattern, pair_blocks(B))
