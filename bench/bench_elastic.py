@@ -2,7 +2,8 @@
 10,201 particles) clamped on one side, under implicit Euler, dt = 0.01.
 
 Measures steps per second of fosssim (vectorized forces, cached sparse pattern,
-SuperLU) next to a baseline run in the same process: the same Newton iteration
+the implicit integrators' own solver: LDL^T with a reused symbolic factorization
+for these symmetric systems) next to a baseline run in the same process: the same Newton iteration
 with a per-triangle Python loop for gradient and Hessian (as a straight port of
 the course's C++ would do), a fresh COO assembly each iteration and
 scipy.sparse.linalg.spsolve. Both start from the same state; the script checks
@@ -129,7 +130,7 @@ def main() -> None:
 
     print(f"elastic sheet {args.cells}x{args.cells} cells: {sim.system.n} particles, "
           f"{n_tri} CST triangles, implicit Euler dt {sim.dt:g}")
-    print(f"  fosssim  (vectorized, cached pattern, SuperLU)   {fast:8.3f} steps/s")
+    print(f"  fosssim  (vectorized, cached pattern, LDL^T)     {fast:8.3f} steps/s")
     print(f"  baseline (per-triangle loop, fresh COO, spsolve) {slow:8.3f} steps/s")
     print(f"  ratio {fast / slow:.1f}x   (states agree to {diff:.1e})")
 
