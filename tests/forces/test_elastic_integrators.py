@@ -47,3 +47,14 @@ def test_integrators(integrator: str, body) -> None:
         assert np.max(np.abs(e - e0)) < 0.05 * e0  # bounded error, O((omega dt)^2)
     else:
         assert e[-1] < e0  # numerical damping
+
+
+@pytest.mark.parametrize("body", [stretched_sheet, bent_rod])
+def test_system_matrix_is_exactly_symmetric(body) -> None:
+    # The implicit integrators solve symmetric systems by LDL^T only when A == A^T bit for bit.
+    from fosssim.integrators.common import system_matrix
+
+    sim = Simulation(body())
+    sim.step()
+    A = system_matrix(sim.system, sim.x, sim.v, 0.01)
+    assert sim.system.assembler.is_symmetric(A)
