@@ -30,8 +30,8 @@ from fosssim.sparse import Triplets
 if TYPE_CHECKING:
     from fosssim.system import System
 
-__all__ = ["Param", "Force", "Instances", "FloatArray", "IntArray", "pair_geometry", "pair_gradient",
-           "pair_blocks", "outer", "EYE2"]
+__all__ = ["Param", "Force", "Instances", "FloatArray", "IntArray", "pair_geometry",
+           "pair_gradient", "pair_blocks", "outer", "symmetric", "EYE2"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -48,12 +48,14 @@ class Param:
 
     ``default`` is None for a required attribute, a number, or a function of
     (the parameters read so far, the scene) for defaults that depend on the
-    scene (e.g. rest positions taken from particle positions).
+    scene (e.g. rest positions taken from particle positions). Such a function
+    returns None where it cannot tell (e.g. its particle index is out of range);
+    the attribute then stays missing and the index's own problem is reported.
     """
 
     name: str
     kind: ParamKind = "float"
-    default: float | int | Callable[[Mapping[str, Any], Scene], float] | None = None
+    default: float | int | Callable[[Mapping[str, Any], Scene], float | None] | None = None
     rule: Rule = "any"
     doc: str = ""
 
@@ -145,7 +147,9 @@ class Force:
         out = dict(params)
         for p in cls.params:
             if p.name not in out and p.default is not None:
-                out[p.name] = p.default(out, scene) if callable(p.default) else p.default
+                value = p.default(out, scene) if callable(p.default) else p.default
+                if value is not None:  # None: not computable (e.g. a bad index, reported by checks)
+                    out[p.name] = value
         return out
 
     @classmethod
@@ -204,7 +208,8 @@ class Force:
             value = int(params[name])
             if value in seen:
                 return [Problem(cls.xml_name, index, name,
-                                f"particle {value} is repeated ('{seen[value]}' names it too)")]
+                                f"particle {value} is repeated ('{seen[value]}' names it too); "
+                                "expected different particles")]
             seen[value] = name
         return []
 
@@ -256,6 +261,16 @@ def pair_blocks(B: FloatArray) -> FloatArray:
 def outer(a: FloatArray, b: FloatArray) -> FloatArray:
     """Row-wise outer products: (K, 2) x (K, 2) -> (K, 2, 2)."""
     return a[:, :, None] * b[:, None, :]
+
+
+def symmetric(H: FloatArray) -> FloatArray:
+    """Local Hessians (K, d, d) made exactly symmetric, (H + H^T) / 2.
+
+    Analytic Hessians are symmetric only up to round-off as computed; the
+    implicit integrators' LDL^T path needs the assembled matrix to equal its
+    transpose bit for bit.
+    """
+    return 0.5 * (H + H.transpose(0, 2, 1))
 
 
 EYE2 = np.eye(2)
