@@ -41,3 +41,15 @@ def test_penalty_joins_the_force_loop_last() -> None:
     (p,) = forces_for(hybrid)
     assert isinstance(p, PenaltyForce) and (p.k, p.h) == (10.0, 0.1)
     assert forces_for(System(gas(5, 0, "simple"))) == []
+
+
+def test_contest_gives_the_same_force_as_allpairs() -> None:
+    grads = []
+    for detection in ("allpairs", "contest"):
+        system = System(gas(300, 8, "penalty", edges=30, radius=0.06, detection=detection,
+                            k=1000.0, thickness=0.02))
+        g = np.zeros(2 * system.n)
+        system.forces[-1].add_gradient(system.x0, system.v0, g)
+        grads.append(g)
+    assert np.abs(grads[0]).max() > 1.0
+    assert np.array_equal(grads[0], grads[1])  # same pairs, added in the same order
