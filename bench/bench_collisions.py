@@ -8,7 +8,8 @@ Rows: a gas of N discs in a box of four halfplanes, symplectic Euler with gravit
 - the penalty force,
 - continuous-time collisions,
 each once with ``<collisiondetection type="allpairs">`` (every pair's boxes tested, in
-vectorized blocks) and once with ``type="contest"`` (uniform grid), in the same process.
+vectorized blocks) and once with ``type="contest"`` (uniform grid), in the same process;
+and a first row timing the two detectors alone on the gas's boxes.
 Each row first checks that both broad phases produce the same state after a few steps
 (they must: the grid never misses a pair), then times steps per second.
 """
@@ -52,6 +53,22 @@ def row(n: int, ctype: str) -> tuple[float, float, int]:
     return slow, fast, hits[0]
 
 
+def broad_phase_row(n: int) -> tuple[float, float, int]:
+    """Calls per second of the two detectors alone, on the gas's disc boxes."""
+    from fosssim.collisions import broadphase
+    from fosssim.collisions.geometry import particle_boxes
+    from fosssim.system import System
+
+    system = System(gas_in_a_box(n, "simple", "contest"))
+    boxes = (*particle_boxes(system.x0.reshape(-1, 2), system.radii),
+             np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2), np.int64))
+    a, g = broadphase.allpairs(*boxes), broadphase.grid(*boxes)
+    assert np.array_equal(a.pp, g.pp), "broad phases disagree"
+    slow = timed(lambda: broadphase.allpairs(*boxes), min_seconds=2.0, min_steps=3)
+    fast = timed(lambda: broadphase.grid(*boxes), min_seconds=2.0, min_steps=10)
+    return slow, fast, len(a.pp)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="2,000 particles instead of 10,000")
@@ -60,6 +77,9 @@ def main() -> None:
     n = args.n or (2_000 if args.quick else 10_000)
     print(f"gas of {n:,} discs in a box, symplectic Euler, dt 1e-3 (steps per second)")
     print(f"{'collision':<18}{'allpairs':>12}{'contest':>12}{'ratio':>10}   impulses/3 steps")
+    slow, fast, pairs = broad_phase_row(n)
+    print(f"{'broad phase only':<18}{slow:>12.2f}{fast:>12.2f}{fast / slow:>9.1f}x   "
+          f"({pairs} overlapping box pairs; calls per second)")
     for ctype in ("simple", "penalty", "continuous-time"):
         slow, fast, hits = row(n, ctype)
         shown = "-" if ctype == "penalty" else str(hits)
