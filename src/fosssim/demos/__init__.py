@@ -11,8 +11,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from fosssim.scene import (Edge, ForceSpec, IndexedColor, Integrator, Particle, ParticlePath,
-                           Scene, Viewport, validate)
+from fosssim.scene import (Collision, Edge, ForceSpec, Halfplane, IndexedColor, Integrator,
+                           Particle, ParticlePath, Scene, Viewport, validate)
 
 __all__ = ["DEMOS", "demo_names", "load_demo", "cloth", "cloth_arrays", "elastic_sheet"]
 
@@ -135,6 +135,32 @@ def elastic_sheet() -> Scene:
                     "(colours: stretched above, compressed below).")
 
 
+def collision_box(n: int = 120, seed: int = 3) -> Scene:
+    """A gas of balls in a box of four halfplanes: simple elastic impulse collisions.
+
+    No gravity: the simple method changes velocities only, so under gravity a resting
+    pile slowly sinks into the floor (as in the original); a gas shows it at its best.
+    """
+    rng = np.random.default_rng(seed)
+    side = int(math.ceil(math.sqrt(n)))
+    ps = []
+    for k in range(n):
+        r, c = divmod(k, side)
+        ps.append(Particle(m=1.0, px=-3.5 + 7.0 * (c + 0.5) / side, py=-3.5 + 7.0 * (r + 0.5) / side,
+                           vx=float(rng.normal(0, 1.5)), vy=float(rng.normal(0, 1.5)), radius=0.15))
+    walls = [Halfplane(px=0, py=-4, nx=0, ny=1), Halfplane(px=0, py=4, nx=0, ny=-1),
+             Halfplane(px=-4, py=0, nx=1, ny=0), Halfplane(px=4, py=0, nx=-1, ny=0)]
+    colors = [IndexedColor(i=k, r=0.15 + 0.7 * k / n, g=0.35, b=0.85 - 0.6 * k / n)
+              for k in range(n)]
+    return Scene(
+        description="A gas of balls in a box: elastic impulse collisions between balls and walls.",
+        duration=30.0, integrator=Integrator(type="symplectic-euler", dt=0.005),
+        viewport=Viewport(cx=0.0, cy=0.0, size=9.0), particles=ps, halfplanes=walls,
+        collision=Collision(type="simple", COR=1.0), collisiondetection="contest",
+        particlecolors=colors,
+    )
+
+
 DEMOS: dict[str, Callable[[], Scene]] = {
     "spring": two_particle_spring,
     "pendulum-chain": pendulum_chain,
@@ -142,6 +168,7 @@ DEMOS: dict[str, Callable[[], Scene]] = {
     "orbit": orbit,
     "vortex": vortex,
     "elastic-sheet": elastic_sheet,
+    "collision-box": collision_box,
 }
 
 
