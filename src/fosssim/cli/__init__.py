@@ -11,13 +11,13 @@ from collections.abc import Sequence
 from fosssim.cli.common import CliError, report_errors
 
 # Subcommand modules, in the order --help lists them.
-COMMANDS = ["run", "grade", "convert", "demo", "serve"]
+COMMANDS = ["run", "grade", "convert", "demo", "mesh", "serve"]
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="fosssim",
-        description="FOSSSim: run, grade, convert and play (in the browser) 2D particle-system scenes.",
+        description="FOSSSim: run, grade, convert, build and play (in the browser) 2D particle-system scenes.",
         epilog="Run 'fosssim COMMAND --help' for a command's options and examples.",
     )
     from fosssim import __version__

@@ -9,10 +9,12 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-from fosssim.scene import (Edge, ForceSpec, IndexedColor, Integrator, Particle, ParticlePath,
-                           Scene, Viewport, validate)
+import numpy as np
 
-__all__ = ["DEMOS", "demo_names", "load_demo", "cloth"]
+from fosssim.scene import (Collision, Edge, ForceSpec, Halfplane, IndexedColor, Integrator,
+                           Particle, ParticlePath, Scene, Viewport, validate)
+
+__all__ = ["DEMOS", "demo_names", "load_demo", "cloth", "cloth_arrays", "elastic_sheet"]
 
 
 def two_particle_spring() -> Scene:
@@ -44,36 +46,45 @@ def pendulum_chain(links: int = 6) -> Scene:
     )
 
 
+def cloth_arrays(g: int, size: float = 4.0, *, shear: bool = True, pinned: bool = True
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Arrays of a g x g cloth: x (2N,), m (N,), fixed (N,), edges (E, 2), rest lengths (E,).
+
+    Particles row by row from the top; structural springs along rows and columns, and
+    with ``shear`` both diagonals of every cell. Total mass 100, top corners fixed.
+    """
+    h = size / (g - 1)
+    r, c = np.divmod(np.arange(g * g), g)
+    x = np.stack([-size / 2 + c * h, -r * h], axis=1).ravel()
+    m = np.full(g * g, 100.0 / (g * g))
+    fixed = pinned & (r == 0) & ((c == 0) | (c == g - 1))
+    idx = np.arange(g * g).reshape(g, g)
+    parts = [(idx[:, :-1], idx[:, 1:], h), (idx[:-1, :], idx[1:, :], h)]
+    if shear:
+        parts += [(idx[:-1, :-1], idx[1:, 1:], h * math.sqrt(2)),
+                  (idx[:-1, 1:], idx[1:, :-1], h * math.sqrt(2))]
+    edges = np.concatenate([np.stack([a.ravel(), b.ravel()], axis=1) for a, b, _ in parts])
+    l0 = np.concatenate([np.full(a.size, length) for a, _, length in parts])
+    return x, m, fixed, edges, l0
+
+
 def cloth(g: int = 20, size: float = 4.0, *, shear: bool = True, pinned: bool = True,
           integrator: str = "linearized-implicit-euler", dt: float = 0.01,
           k: float = 500.0, b: float = 0.5) -> Scene:
     """A g x g cloth of structural (and shear) springs, pinned at its top corners."""
+    x, m, fixed, edges, l0 = cloth_arrays(g, size, shear=shear, pinned=pinned)
     h = size / (g - 1)
-    ps = []
-    for r in range(g):
-        for c in range(g):
-            fixed = pinned and r == 0 and c in (0, g - 1)
-            ps.append(Particle(m=1.0 / (g * g) * 100, px=-size / 2 + c * h, py=-r * h,
-                               fixed=fixed, radius=0.3 * h))
-    idx = lambda r, c: r * g + c  # noqa: E731
-    pairs = []
-    for r in range(g):
-        for c in range(g):
-            if c + 1 < g:
-                pairs.append((idx(r, c), idx(r, c + 1), h))
-            if r + 1 < g:
-                pairs.append((idx(r, c), idx(r + 1, c), h))
-            if shear and r + 1 < g and c + 1 < g:
-                pairs.append((idx(r, c), idx(r + 1, c + 1), h * math.sqrt(2)))
-                pairs.append((idx(r, c + 1), idx(r + 1, c), h * math.sqrt(2)))
-    edges = [Edge(i=i, j=j, radius=0.05 * h) for i, j, _ in pairs]
-    forces = [ForceSpec(type="springforce", edge=e, k=k, l0=l0, b=b)
-              for e, (_, _, l0) in enumerate(pairs)]
+    X = x.reshape(-1, 2)
+    ps = [Particle(m=float(m[p]), px=float(X[p, 0]), py=float(X[p, 1]), fixed=bool(fixed[p]),
+                   radius=0.3 * h) for p in range(g * g)]
+    es = [Edge(i=int(i), j=int(j), radius=0.05 * h) for i, j in edges]
+    forces = [ForceSpec(type="springforce", edge=e, k=k, l0=float(length), b=b)
+              for e, length in enumerate(l0)]
     forces.append(ForceSpec(type="simplegravity", fx=0.0, fy=-9.81))
     return Scene(
         description=f"A {g}x{g} cloth of springs pinned at two corners.",
         duration=10.0, integrator=Integrator(type=integrator, dt=dt),
-        viewport=Viewport(cx=0.0, cy=-size / 2, size=size * 1.6), particles=ps, edges=edges,
+        viewport=Viewport(cx=0.0, cy=-size / 2, size=size * 1.6), particles=ps, edges=es,
         forces=forces,
     )
 
@@ -112,12 +123,52 @@ def vortex() -> Scene:
                  particlecolors=colors, particlepaths=paths)
 
 
+def elastic_sheet() -> Scene:
+    """A cantilevered elastic sheet (constant strain triangles) sagging under gravity."""
+    from fosssim import mesh  # late: mesh builds on scene validation
+
+    return mesh.rectangle(
+        (2.0, 0.4), (20, 4), fixed="left",
+        material=mesh.Material(youngsmodulus=1000.0, poissonratio=0.3, density=1.0),
+        setup=mesh.Setup(integrator="implicit-euler", dt=0.01, duration=10.0, gravity=9.81),
+        description="An elastic sheet clamped on its left side, bending under its own weight "
+                    "(colours: stretched above, compressed below).")
+
+
+def collision_box(n: int = 120, seed: int = 3) -> Scene:
+    """A gas of balls in a box of four halfplanes: simple elastic impulse collisions.
+
+    No gravity: the simple method changes velocities only, so under gravity a resting
+    pile slowly sinks into the floor (as in the original); a gas shows it at its best.
+    """
+    rng = np.random.default_rng(seed)
+    side = int(math.ceil(math.sqrt(n)))
+    ps = []
+    for k in range(n):
+        r, c = divmod(k, side)
+        ps.append(Particle(m=1.0, px=-3.5 + 7.0 * (c + 0.5) / side, py=-3.5 + 7.0 * (r + 0.5) / side,
+                           vx=float(rng.normal(0, 1.5)), vy=float(rng.normal(0, 1.5)), radius=0.15))
+    walls = [Halfplane(px=0, py=-4, nx=0, ny=1), Halfplane(px=0, py=4, nx=0, ny=-1),
+             Halfplane(px=-4, py=0, nx=1, ny=0), Halfplane(px=4, py=0, nx=-1, ny=0)]
+    colors = [IndexedColor(i=k, r=0.15 + 0.7 * k / n, g=0.35, b=0.85 - 0.6 * k / n)
+              for k in range(n)]
+    return Scene(
+        description="A gas of balls in a box: elastic impulse collisions between balls and walls.",
+        duration=30.0, integrator=Integrator(type="symplectic-euler", dt=0.005),
+        viewport=Viewport(cx=0.0, cy=0.0, size=9.0), particles=ps, halfplanes=walls,
+        collision=Collision(type="simple", COR=1.0), collisiondetection="contest",
+        particlecolors=colors,
+    )
+
+
 DEMOS: dict[str, Callable[[], Scene]] = {
     "spring": two_particle_spring,
     "pendulum-chain": pendulum_chain,
     "cloth": cloth,
     "orbit": orbit,
     "vortex": vortex,
+    "elastic-sheet": elastic_sheet,
+    "collision-box": collision_box,
 }
 
 

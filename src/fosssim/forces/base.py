@@ -30,14 +30,16 @@ from fosssim.sparse import Triplets
 if TYPE_CHECKING:
     from fosssim.system import System
 
-__all__ = ["Param", "Force", "FloatArray", "IntArray", "pair_geometry", "pair_gradient",
-           "pair_blocks", "outer", "EYE2"]
+__all__ = ["Param", "Force", "Instances", "FloatArray", "IntArray", "pair_geometry",
+           "pair_gradient", "pair_blocks", "outer", "symmetric", "EYE2"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 ParamKind = Literal["float", "int", "particle", "edge", "bool"]
 Rule = Literal["any", "positive", "nonnegative", "below_one"]
+# A force's instances: one dict per instance (from a scene), or one array per parameter.
+Instances = Sequence[Mapping[str, Any]] | Mapping[str, Any]
 
 
 @dataclass(frozen=True)
@@ -46,12 +48,14 @@ class Param:
 
     ``default`` is None for a required attribute, a number, or a function of
     (the parameters read so far, the scene) for defaults that depend on the
-    scene (e.g. rest positions taken from particle positions).
+    scene (e.g. rest positions taken from particle positions). Such a function
+    returns None where it cannot tell (e.g. its particle index is out of range);
+    the attribute then stays missing and the index's own problem is reported.
     """
 
     name: str
     kind: ParamKind = "float"
-    default: float | int | Callable[[Mapping[str, Any], Scene], float] | None = None
+    default: float | int | Callable[[Mapping[str, Any], Scene], float | None] | None = None
     rule: Rule = "any"
     doc: str = ""
 
@@ -106,9 +110,14 @@ class Force:
     has_hess_x: ClassVar[bool] = True
     has_hess_v: ClassVar[bool] = False
 
-    def __init__(self, instances: Sequence[Mapping[str, Any]], system: System):
-        """``instances``: the validated parameter dicts of every instance, in file order."""
-        self.count = len(instances)
+    def __init__(self, instances: Instances, system: System):
+        """``instances``: the validated parameters of every instance, in file order: a
+        sequence of dicts (from a scene), or a dict of equal-length arrays (columns,
+        for building large systems without a Scene)."""
+        if isinstance(instances, Mapping):
+            self.count = len(next(iter(instances.values()))) if instances else 0
+        else:
+            self.count = len(instances)
 
     # --- the course's interface -------------------------------------------------
     def energy(self, x: FloatArray, v: FloatArray) -> float:
@@ -125,9 +134,11 @@ class Force:
 
     # --- helpers for subclasses -------------------------------------------------
     @staticmethod
-    def column(instances: Sequence[Mapping[str, Any]], name: str, dtype: Any = np.float64) -> NDArray[Any]:
+    def column(instances: Instances, name: str, dtype: Any = np.float64) -> NDArray[Any]:
         """One parameter of every instance as an array of shape (K,)."""
-        return np.array([inst[name] for inst in instances], dtype=dtype)
+        if isinstance(instances, Mapping):
+            return np.asarray(instances[name], dtype=dtype).reshape(-1)
+        return np.array([inst[name] for inst in instances], dtype=dtype).reshape(-1)
 
     # --- declaration-driven checks ----------------------------------------------
     @classmethod
@@ -136,7 +147,9 @@ class Force:
         out = dict(params)
         for p in cls.params:
             if p.name not in out and p.default is not None:
-                out[p.name] = p.default(out, scene) if callable(p.default) else p.default
+                value = p.default(out, scene) if callable(p.default) else p.default
+                if value is not None:  # None: not computable (e.g. a bad index, reported by checks)
+                    out[p.name] = value
         return out
 
     @classmethod
@@ -195,7 +208,8 @@ class Force:
             value = int(params[name])
             if value in seen:
                 return [Problem(cls.xml_name, index, name,
-                                f"particle {value} is repeated ('{seen[value]}' names it too)")]
+                                f"particle {value} is repeated ('{seen[value]}' names it too); "
+                                "expected different particles")]
             seen[value] = name
         return []
 
@@ -215,7 +229,8 @@ class Force:
 def pair_geometry(x: FloatArray, i: IntArray, j: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     """For particle pairs (i, j): ``d = x_j - x_i`` (K, 2), ``l = |d|`` (K,), ``n = d / l`` (K, 2)."""
     X = x.reshape(-1, 2)
-    d = X[j] - X[i]
+    d = np.take(X, j, axis=0)  # np.take gathers rows several times faster than X[j]
+    d -= np.take(X, i, axis=0)
     l = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
     return d, l, d / l[:, None]
 
@@ -223,8 +238,8 @@ def pair_geometry(x: FloatArray, i: IntArray, j: IntArray) -> tuple[FloatArray, 
 def pair_gradient(dofs_flat: IntArray, g: FloatArray, size: int) -> FloatArray:
     """Scatter per-pair vectors ``g`` (K, 2) as ``-g`` on i and ``+g`` on j.
 
-    ``dofs_flat`` is ``pair_dofs(i, j).ravel()``. Returns a dense (size,) array.
-    np.bincount adds in input order, so each particle sums its pairs in file order.
+    ``dofs_flat`` is ``pair_dofs(i, j).ravel()``. Returns a dense (size,) array. For a
+    hot path prefer a :class:`fosssim.sparse.Scatter` built once (``Scatter.pairs``).
     """
     w = np.empty((g.shape[0], 4))
     w[:, 0:2] = -g
@@ -246,6 +261,16 @@ def pair_blocks(B: FloatArray) -> FloatArray:
 def outer(a: FloatArray, b: FloatArray) -> FloatArray:
     """Row-wise outer products: (K, 2) x (K, 2) -> (K, 2, 2)."""
     return a[:, :, None] * b[:, None, :]
+
+
+def symmetric(H: FloatArray) -> FloatArray:
+    """Local Hessians (K, d, d) made exactly symmetric, (H + H^T) / 2.
+
+    Analytic Hessians are symmetric only up to round-off as computed; the
+    implicit integrators' LDL^T path needs the assembled matrix to equal its
+    transpose bit for bit.
+    """
+    return 0.5 * (H + H.transpose(0, 2, 1))
 
 
 EYE2 = np.eye(2)
