@@ -129,7 +129,8 @@ class System:
         return float(sum(f.energy(x, v) for f in self.forces))
 
     def kinetic_energy(self, v: FloatArray) -> float:
-        return float(0.5 * np.dot(self.m, v * v))
+        # a plain reduction, not np.dot: a BLAS call can cost milliseconds on busy cores
+        return float(0.5 * np.sum(self.m * v * v))
 
     def momentum(self, v: FloatArray) -> FloatArray:
         """Total linear momentum, shape (2,)."""
