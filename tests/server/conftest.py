@@ -26,14 +26,18 @@ class Frame:
     potential: float
     momentum: tuple[float, float]
     xy: np.ndarray  # float32, (2N,)
+    strain: np.ndarray  # float32, (T,): empty unless the scene has CST triangles
 
 
-def decode(data: bytes, n: int) -> Frame:
+def decode(data: bytes, n: int, triangles: int = 0) -> Frame:
     kind, step, t, ke, pe, px, py = struct.unpack_from(P.FRAME_HEADER_FORMAT, data, 0)
     assert kind == P.FRAME_KIND_POSITIONS
     assert len(data) >= P.FRAME_HEADER_BYTES + 8 * n
     xy = np.frombuffer(data, dtype="<f4", count=2 * n, offset=P.FRAME_HEADER_BYTES)
-    return Frame(step, t, ke, pe, (px, py), xy.copy())
+    end = P.FRAME_HEADER_BYTES + 8 * n
+    assert len(data) >= end + 4 * triangles
+    strain = np.frombuffer(data, dtype="<f4", count=triangles, offset=end)
+    return Frame(step, t, ke, pe, (px, py), xy.copy(), strain.copy())
 
 
 class Socket:
@@ -42,6 +46,7 @@ class Socket:
     def __init__(self, ws: Any):
         self.ws = ws
         self.n = 0
+        self.triangles = 0
 
     def send(self, **msg: Any) -> None:
         self.ws.send_text(json.dumps(msg))
@@ -49,7 +54,7 @@ class Socket:
     def receive(self) -> dict[str, Any] | Frame:
         msg = self.ws.receive()
         if msg.get("bytes") is not None:
-            return decode(msg["bytes"], self.n)
+            return decode(msg["bytes"], self.n, self.triangles)
         assert msg.get("text") is not None, msg
         return json.loads(msg["text"])
 
@@ -69,6 +74,7 @@ class Socket:
         loaded = self.json()
         assert loaded["type"] == "loaded", loaded
         self.n = loaded["n"]
+        self.triangles = len(loaded["triangles"])
         f0 = self.frame()
         state = self.json()
         assert state == {"type": "state", "playing": False, "step": 0}

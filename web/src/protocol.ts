@@ -22,6 +22,8 @@ export const STEP_COUNT_MAX = 100000;
 export const RATE_MIN = 0.1;
 export const RATE_MAX = 240.0;
 export const RATE_DEFAULT = 60.0;
+export const MESH_SHAPES = ["rectangle", "disc", "polygon", "rod"];
+export const MESH_SIDES = ["left", "right", "top", "bottom"];
 
 // ---- models
 
@@ -74,6 +76,43 @@ export interface LoadedMessage {
   /** steps of the scene's duration */
   num_steps: number;
   edges: [number, number][];
+  /** particles of each constant strain triangle, in the order of the strain values appended to every frame */
+  triangles: [number, number, number][];
+}
+
+/**
+ * ``POST /api/mesh``: an elastic body made by ``fosssim.mesh``.
+ *
+ * Only the fields of ``shape`` are used: rectangle (width, height, nx, ny),
+ * disc (radius, rings), polygon (points, spacing), rod (points, segments,
+ * stretch, bend). Sheets use youngsmodulus, poissonratio and density (mass per
+ * area); rods use density as mass per length. The body is moved by (cx, cy);
+ * ``fixed`` names sides of its bounding box whose particles are held still.
+ */
+export interface MeshRequest {
+  shape: "rectangle" | "disc" | "polygon" | "rod";
+  width: number;
+  height: number;
+  nx: number;
+  ny: number;
+  radius: number;
+  rings: number;
+  points: [number, number][];
+  spacing: number;
+  segments: number | null;
+  youngsmodulus: number;
+  poissonratio: number;
+  density: number;
+  stretch: number;
+  bend: number;
+  cx: number;
+  cy: number;
+  fixed: ("left" | "right" | "top" | "bottom")[];
+}
+
+/** The body as a scene (no gravity, implicit Euler): the page appends its parts. */
+export interface MeshResponse {
+  scene: Scene;
 }
 
 /** One parameter of a force type (``fosssim.Param.describe()``). */

@@ -23,6 +23,7 @@ from fosssim.io.json import scene_from_dict, scene_to_json, parse_scene_json
 from fosssim.io.xml import parse_scene, scene_to_xml
 from fosssim.scene import COLLISION_TYPES, Problem, Scene, SceneError
 from fosssim.server import protocol as P
+from fosssim.server.meshing import body_scene, parse_request
 from fosssim.server.session import Session
 from fosssim.server.workspace import Workspace, WorkspaceError
 
@@ -163,6 +164,17 @@ def create_app(workspace: str | Path | None = None, static_dir: str | Path | Non
         media = "application/xml" if body.format == "xml" else "application/json"
         return Response(_file_text(scene, body.format), media_type=f"{media}; charset=utf-8",
                         headers={"Content-Disposition": f'attachment; filename="scene.{body.format}"'})
+
+    @app.post("/api/mesh", response_model=P.MeshResponse)
+    async def make_mesh(request: Request) -> P.MeshResponse:
+        try:
+            body = await request.json()
+        except ValueError:
+            raise ApiError(400, [_problem("the request body is not JSON")]) from None
+        try:
+            return P.MeshResponse(scene=body_scene(parse_request(body)))
+        except SceneError as exc:
+            raise ApiError(422, exc.problems) from None
 
     @app.websocket(P.WS_PATH)
     async def websocket(sock: WebSocket) -> None:

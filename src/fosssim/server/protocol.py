@@ -23,10 +23,10 @@ from fosssim.scene import Scene
 __all__ = [
     "WS_PATH", "FRAME_KIND_POSITIONS", "FRAME_HEADER_FORMAT", "FRAME_HEADER_BYTES",
     "FRAME_OFFSETS", "STEPS_PER_FRAME_MAX", "RATE_MIN", "RATE_MAX", "RATE_DEFAULT",
-    "STEP_COUNT_MAX",
+    "STEP_COUNT_MAX", "MESH_SHAPES", "MESH_SIDES",
     "Problem", "ParamInfo", "ForceType", "InfoResponse", "SceneSummary", "ScenesResponse",
     "SceneResponse", "ProblemsResponse", "SaveRequest", "SaveResponse", "ParseRequest",
-    "ParseResponse", "ExportRequest",
+    "ParseResponse", "ExportRequest", "MeshRequest", "MeshResponse",
     "LoadMessage", "PlayMessage", "PauseMessage", "StepMessage", "ResetMessage",
     "SpeedMessage", "RateMessage", "ClientMessage",
     "LoadedMessage", "ProblemsMessage", "StateMessage", "ErrorMessage", "ServerMessage",
@@ -43,6 +43,9 @@ WS_PATH = "/ws"
 # float64 potential, float64 momentum_x, float64 momentum_y, then float32 xy[2N].
 # Readers take N from the `loaded` message and ignore any trailing bytes (a later
 # version may append velocities and impulses).
+# A scene with constant strain triangles (``loaded.triangles``, T of them) appends
+# float32 strain[T] right after the positions, at byte 48 + 8N: each triangle's
+# principal strain (``fosssim.forces.elastic_cst.triangle_strain``).
 FRAME_KIND_POSITIONS = 1
 FRAME_HEADER_FORMAT = "<IIddddd"
 FRAME_HEADER_BYTES = struct.calcsize(FRAME_HEADER_FORMAT)
@@ -57,6 +60,9 @@ STEP_COUNT_MAX = 100_000
 RATE_MIN = 0.1      # frames per second while playing
 RATE_MAX = 240.0
 RATE_DEFAULT = 60.0
+
+MESH_SHAPES = ("rectangle", "disc", "polygon", "rod")
+MESH_SIDES = ("left", "right", "top", "bottom")
 
 
 def pack_frame_header(step: int, t: float, kinetic: float, potential: float,
@@ -180,6 +186,42 @@ class ExportRequest(_Message):
     format: Literal["xml", "json"]
 
 
+class MeshRequest(_Message):
+    """``POST /api/mesh``: an elastic body made by ``fosssim.mesh``.
+
+    Only the fields of ``shape`` are used: rectangle (width, height, nx, ny),
+    disc (radius, rings), polygon (points, spacing), rod (points, segments,
+    stretch, bend). Sheets use youngsmodulus, poissonratio and density (mass per
+    area); rods use density as mass per length. The body is moved by (cx, cy);
+    ``fixed`` names sides of its bounding box whose particles are held still.
+    """
+
+    shape: Literal["rectangle", "disc", "polygon", "rod"]
+    width: float = 2.0
+    height: float = 1.0
+    nx: int = 16
+    ny: int = 8
+    radius: float = 1.0
+    rings: int = 6
+    points: list[tuple[float, float]] = Field(default_factory=list)
+    spacing: float = 0.2
+    segments: int | None = None
+    youngsmodulus: float = 1000.0
+    poissonratio: float = 0.3
+    density: float = 1.0
+    stretch: float = 100.0
+    bend: float = 1.0
+    cx: float = 0.0
+    cy: float = 0.0
+    fixed: list[Literal["left", "right", "top", "bottom"]] = Field(default_factory=list)
+
+
+class MeshResponse(_Message):
+    """The body as a scene (no gravity, implicit Euler): the page appends its parts."""
+
+    scene: Scene
+
+
 # ---------------------------------------------------------------------------
 # WebSocket, page -> server (JSON text)
 
@@ -246,6 +288,10 @@ class LoadedMessage(_Message):
     dt: float
     num_steps: int = Field(description="steps of the scene's duration")
     edges: list[tuple[int, int]]
+    triangles: list[tuple[int, int, int]] = Field(
+        default_factory=list,
+        description="particles of each constant strain triangle, in the order of the "
+                    "strain values appended to every frame")
 
 
 class ProblemsMessage(_Message):
@@ -279,6 +325,7 @@ ServerMessage = Annotated[
 SCHEMA_MODELS: list[type[BaseModel]] = [
     Problem, ParamInfo, ForceType, InfoResponse, SceneSummary, ScenesResponse, SceneResponse,
     ProblemsResponse, SaveRequest, SaveResponse, ParseRequest, ParseResponse, ExportRequest,
+    MeshRequest, MeshResponse,
     LoadMessage, PlayMessage, PauseMessage, StepMessage, ResetMessage, SpeedMessage, RateMessage,
     LoadedMessage, ProblemsMessage, StateMessage, ErrorMessage,
 ]
@@ -297,4 +344,6 @@ SCHEMA_CONSTANTS: dict[str, Any] = {
     "RATE_MIN": RATE_MIN,
     "RATE_MAX": RATE_MAX,
     "RATE_DEFAULT": RATE_DEFAULT,
+    "MESH_SHAPES": list(MESH_SHAPES),
+    "MESH_SIDES": list(MESH_SIDES),
 }

@@ -24,6 +24,7 @@ from typing import Protocol, TypeVar
 import numpy as np
 from pydantic import TypeAdapter, ValidationError
 
+from fosssim.forces.elastic_cst import triangle_strain
 from fosssim.io.json import scene_from_dict
 from fosssim.scene import Scene, SceneError
 from fosssim.server import protocol as P
@@ -59,6 +60,7 @@ class Stepper(Protocol):
     dt: float
     num_steps: int
     step_index: int
+    triangles: list[tuple[int, int, int]]  # CST triangles; frames append their strain
 
     def advance(self, steps: int, every: int) -> list[bytes]:
         """Take ``steps`` steps; return a frame after every ``every``-th one (and the last)."""
@@ -79,6 +81,8 @@ class LocalStepper:
         self.n = self.sim.system.n
         self.dt = self.sim.dt
         self.num_steps = self.sim.num_steps
+        tris, _ = triangle_strain(self.sim.system, self.sim.x)
+        self.triangles = [(int(a), int(b), int(c)) for a, b, c in tris.tolist()]
 
     @property
     def step_index(self) -> int:
@@ -89,12 +93,14 @@ class LocalStepper:
         with np.errstate(over="ignore", invalid="ignore"):
             return self._frame(sim)
 
-    @staticmethod
-    def _frame(sim: Simulation) -> bytes:
+    def _frame(self, sim: Simulation) -> bytes:
         p = sim.momentum()
         head = P.pack_frame_header(sim.step_index, sim.t, sim.kinetic_energy(),
                                    sim.potential_energy(), float(p[0]), float(p[1]))
-        return head + sim.x.astype("<f4").tobytes()
+        out = head + sim.x.astype("<f4").tobytes()
+        if self.triangles:  # the page colours each triangle by its strain
+            out += triangle_strain(sim.system, sim.x)[1].astype("<f4").tobytes()
+        return out
 
     def advance(self, steps: int, every: int) -> list[bytes]:
         frames: list[bytes] = []
@@ -195,7 +201,7 @@ class Session:
         self.stepper, self.scene = stepper, scene
         await self.send(P.LoadedMessage(
             scene=scene, n=stepper.n, dt=stepper.dt, num_steps=stepper.num_steps,
-            edges=[(e.i, e.j) for e in scene.edges]))
+            edges=[(e.i, e.j) for e in scene.edges], triangles=stepper.triangles))
         await self._send_frames([await self._in_worker(stepper.frame)])
         await self._state()
 
