@@ -15,7 +15,10 @@ import {
   type ServerMessage,
 } from "./protocol";
 
-/** One decoded binary frame. `xy` views the message's bytes (float32, length 2N). */
+/**
+ * One decoded binary frame. `xy` views the message's bytes (float32, length 2N);
+ * `strain` the strain of the scene's constant strain triangles (float32, length T, often 0).
+ */
 export interface Frame {
   step: number;
   t: number;
@@ -24,23 +27,28 @@ export interface Frame {
   momentumX: number;
   momentumY: number;
   xy: Float32Array;
+  strain: Float32Array;
 }
 
 /**
- * Decode a binary frame of `n` particles. Bytes after the positions are
- * ignored (a later protocol version may append velocities and impulses).
- * Throws with a clear message on a frame of the wrong kind or size.
+ * Decode a binary frame of `n` particles and `triangles` strain values (the
+ * `loaded` message's counts). Bytes after them are ignored (a later protocol
+ * version may append velocities and impulses). Throws with a clear message on
+ * a frame of the wrong kind or size.
  */
-export function decodeFrame(buffer: ArrayBuffer, n: number): Frame {
-  const need = FRAME_HEADER_BYTES + 8 * n;
+export function decodeFrame(buffer: ArrayBuffer, n: number, triangles = 0): Frame {
+  const need = FRAME_HEADER_BYTES + 8 * n + 4 * triangles;
   if (buffer.byteLength < need) {
-    throw new Error(`frame too short: ${buffer.byteLength} bytes, expected at least ${need} for ${n} particles`);
+    const what = triangles > 0 ? `${n} particles and ${triangles} triangles` : `${n} particles`;
+    throw new Error(`frame too short: ${buffer.byteLength} bytes, expected at least ${need} for ${what}`);
   }
   const view = new DataView(buffer);
   const kind = view.getUint32(FRAME_OFFSETS.kind, true);
   if (kind !== FRAME_KIND_POSITIONS) throw new Error(`unknown frame kind ${kind}`);
   // float32 needs 4-byte alignment; the header is 48 bytes so a fresh buffer aligns.
   const xy = new Float32Array(buffer, FRAME_OFFSETS.positions, 2 * n);
+  // Strain follows the positions (4-byte aligned as they are).
+  const strain = new Float32Array(buffer, FRAME_OFFSETS.positions + 8 * n, triangles);
   return {
     step: view.getUint32(FRAME_OFFSETS.step, true),
     t: view.getFloat64(FRAME_OFFSETS.t, true),
@@ -49,6 +57,7 @@ export function decodeFrame(buffer: ArrayBuffer, n: number): Frame {
     momentumX: view.getFloat64(FRAME_OFFSETS.momentum_x, true),
     momentumY: view.getFloat64(FRAME_OFFSETS.momentum_y, true),
     xy,
+    strain,
   };
 }
 

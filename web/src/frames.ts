@@ -5,7 +5,8 @@
  * arrays; scrubbing only moves an index into this store and never asks the
  * server for anything. Positions of all frames live in large chunks of
  * float32 (frame k of a chunk at [k * 2N, (k + 1) * 2N)), so a long run does
- * not allocate one small array per frame.
+ * not allocate one small array per frame. Scenes with constant strain
+ * triangles also keep each frame's strain (float32, T per frame) the same way.
  */
 
 import type { Frame } from "./connection";
@@ -42,6 +43,10 @@ class Column {
 export class FrameStore {
   /** Particles per frame. */
   n = 0;
+  /** Strain values (constant strain triangles) per frame. */
+  triangles = 0;
+  /** The largest |strain| of any frame received since the run began (0 without triangles). */
+  maxAbsStrain = 0;
   readonly step = new Column();
   readonly t = new Column();
   readonly kinetic = new Column();
@@ -52,6 +57,7 @@ export class FrameStore {
   /** Frames dropped from the front to respect the memory budget. */
   dropped = 0;
   private chunks: Float32Array[] = [];
+  private strainChunks: Float32Array[] = [];
   /** Index of the first kept frame within chunks[0]. */
   private offset = 0;
   private readonly budgetBytes: number;
@@ -65,9 +71,12 @@ export class FrameStore {
     return this.step.length;
   }
 
-  /** Forget every frame and expect frames of `n` particles. */
-  clear(n: number): void {
+  /** Forget every frame and expect frames of `n` particles (and `triangles` strain values). */
+  clear(n: number, triangles = this.triangles): void {
     this.n = n;
+    this.triangles = triangles;
+    this.maxAbsStrain = 0;
+    this.strainChunks = [];
     for (const c of [this.step, this.t, this.kinetic, this.potential, this.total, this.momentumX, this.momentumY]) {
       c.length = 0;
     }
@@ -86,9 +95,18 @@ export class FrameStore {
     const size = 2 * this.n;
     const slot = this.offset + this.count;
     const chunkIndex = Math.floor(slot / FRAMES_PER_CHUNK);
-    if (chunkIndex === this.chunks.length) this.chunks.push(new Float32Array(FRAMES_PER_CHUNK * size));
+    const tris = this.triangles;
+    if (chunkIndex === this.chunks.length) {
+      this.chunks.push(new Float32Array(FRAMES_PER_CHUNK * size));
+      this.strainChunks.push(new Float32Array(FRAMES_PER_CHUNK * tris));
+    }
     const within = slot % FRAMES_PER_CHUNK;
     this.chunks[chunkIndex]!.set(frame.xy.subarray(0, size), within * size);
+    if (tris > 0) {
+      const strain = frame.strain.subarray(0, tris);
+      this.strainChunks[chunkIndex]!.set(strain, within * tris);
+      for (const e of strain) this.maxAbsStrain = Math.max(this.maxAbsStrain, Math.abs(e));
+    }
     this.step.push(frame.step);
     this.t.push(frame.t);
     this.kinetic.push(frame.kinetic);
@@ -107,6 +125,15 @@ export class FrameStore {
     const chunk = this.chunks[Math.floor(slot / FRAMES_PER_CHUNK)]!;
     const within = slot % FRAMES_PER_CHUNK;
     return chunk.subarray(within * size, (within + 1) * size);
+  }
+
+  /** Strain (float32, length T) of kept frame `k`; empty without triangles. A view, not a copy. */
+  strain(k: number): Float32Array {
+    if (k < 0 || k >= this.count) throw new RangeError(`frame ${k} is not stored (0..${this.count - 1})`);
+    const tris = this.triangles;
+    const slot = this.offset + k;
+    const within = slot % FRAMES_PER_CHUNK;
+    return this.strainChunks[Math.floor(slot / FRAMES_PER_CHUNK)]!.subarray(within * tris, (within + 1) * tris);
   }
 
   /** Simulation step of kept frame `k`. */
@@ -151,15 +178,16 @@ export class FrameStore {
 
   /** Bytes held by position chunks. */
   get bytes(): number {
-    return this.chunks.reduce((sum, c) => sum + c.byteLength, 0);
+    return [...this.chunks, ...this.strainChunks].reduce((sum, c) => sum + c.byteLength, 0);
   }
 
   private enforceBudget(): void {
-    const chunkBytes = FRAMES_PER_CHUNK * 2 * this.n * 4;
+    const chunkBytes = FRAMES_PER_CHUNK * (2 * this.n + this.triangles) * 4;
     // Always keep at least two chunks, however large a frame is.
     while (this.chunks.length > 2 && this.chunks.length * chunkBytes > this.budgetBytes) {
       const drop = FRAMES_PER_CHUNK - this.offset;
       this.chunks.shift();
+      this.strainChunks.shift();
       this.offset = 0;
       for (const c of [this.step, this.t, this.kinetic, this.potential, this.total, this.momentumX, this.momentumY]) {
         c.dropFirst(drop);

@@ -21,7 +21,9 @@ import { WebmRecorder, canvasPng, recordGif } from "./io/media";
 import { Controls } from "./player/controls";
 import { drawingOf, initialPositions, type Drawing } from "./player/drawing";
 import { Playback } from "./player/playback";
-import { Renderer } from "./player/renderer";
+import { Renderer, type StrainFill } from "./player/renderer";
+import { strainRange } from "./player/strain";
+import { StrainBar } from "./player/strainbar";
 import { View, fitView } from "./player/view";
 import { Plots } from "./plots/plots";
 import type { InfoResponse, LoadedMessage, Scene, ScenesResponse, ServerMessage } from "./protocol";
@@ -48,6 +50,7 @@ class App {
   readonly tools: CanvasTools;
   readonly controls: Controls;
   readonly plots: Plots;
+  readonly strainBar: StrainBar;
   /** The scene the server is simulating (from its `loaded`), and how to draw it. */
   loaded: LoadedMessage | null = null;
   drawing: Drawing | null = null;
@@ -89,6 +92,7 @@ class App {
       status: (text) => ($("#canvas-hint").textContent = text),
     });
     this.controls = new Controls(this.playback, this.store, this.view, { redraw: () => undefined, fit: () => this.fit() }, () => this.editor.scene.duration);
+    this.strainBar = new StrainBar(() => undefined);
     this.plots = new Plots($("#plot-energy"), $("#plot-momentum"), this.store);
     this.editor.onChange((structural) => this.onEdit(structural));
     this.bindMenus();
@@ -189,8 +193,8 @@ class App {
       case "loaded":
         this.pendingLoad = false;
         this.loaded = m;
-        this.drawing = drawingOf(m.scene);
-        this.store.clear(m.n);
+        this.drawing = drawingOf(m.scene, m.triangles);
+        this.store.clear(m.n, m.triangles.length);
         this.playback.loaded();
         this.clearProblems();
         break;
@@ -223,7 +227,7 @@ class App {
     if (!this.loaded) return;
     this.framesReceived++;
     try {
-      this.store.push(decodeFrame(buffer, this.loaded.n));
+      this.store.push(decodeFrame(buffer, this.loaded.n, this.loaded.triangles.length));
     } catch (err) {
       this.showProblems([String(err)], "A frame from the server could not be read");
     }
@@ -436,7 +440,23 @@ class App {
   private drawFrame(k: number): void {
     if (!this.drawing || k >= this.store.count) return;
     const paths = this.drawing.paths.map((p) => this.store.trail(k, p.particle, p.points));
-    this.renderer.draw(this.store.positions(k), this.view, paths);
+    this.renderer.draw(this.store.positions(k), this.view, paths, this.strainFill(k));
+  }
+
+  /** Whether the drawn scene has constant strain triangles. */
+  private hasTriangles(): boolean {
+    return (this.drawing?.triangles.length ?? 0) > 0;
+  }
+
+  /** The range of the strain colours now: from the largest |strain| of the run so far. */
+  strainRange(): number {
+    return strainRange(this.store.maxAbsStrain);
+  }
+
+  /** How frame k's triangles are filled, or null when strain colours are off or absent. */
+  private strainFill(k: number): StrainFill | null {
+    if (!this.strainBar.shown(this.hasTriangles())) return null;
+    return { strain: this.store.strain(k), range: this.strainRange() };
   }
 
   /** What the last drawn picture showed; an unchanged picture is not drawn again. */
@@ -446,7 +466,8 @@ class App {
     const v = this.view;
     const frame = editing ? -1 : this.playback.index;
     const first = this.store.count > 0 ? this.store.stepAt(0) : -1;
-    return `${frame}|${first}|${this.store.count > 0 ? this.store.stepAt(Math.min(frame, this.store.count - 1)) : -1}|${v.cx}|${v.cy}|${v.half}|${v.width}|${v.height}|${this.canvas.width}|${this.canvas.height}`;
+    const strain = this.strainBar.shown(this.hasTriangles()) ? this.strainRange() : 0;
+    return `${strain}|${frame}|${first}|${this.store.count > 0 ? this.store.stepAt(Math.min(frame, this.store.count - 1)) : -1}|${v.cx}|${v.cy}|${v.half}|${v.width}|${v.height}|${this.canvas.width}|${this.canvas.height}`;
   }
 
   draw(force = false): void {
@@ -492,6 +513,7 @@ class App {
     }
     this.draw();
     this.controls.update();
+    this.strainBar.update(this.hasTriangles() && !this.editing(), this.strainRange());
     this.plots.update(now, this.playback.index);
     requestAnimationFrame(this.loop);
   };
@@ -528,6 +550,12 @@ class App {
         return (performance.now() - t0) / repeats;
       },
       get connected() { return app.connection.open; },
+      /** The strain colour map's range (R of [-R, R]) and whether triangles are filled now. */
+      get strainRange() { return app.strainRange(); },
+      get strainShown() { return app.strainBar.shown((app.drawing?.triangles.length ?? 0) > 0) && !app.editing(); },
+      /** Strain (T float32 as numbers) of the frame shown, [] without triangles. */
+      strain: () => (app.store.count && app.store.triangles ? Array.from(app.store.strain(Math.min(app.playback.index, app.store.count - 1))) : []),
+      get triangles() { return app.loaded?.triangles ?? []; },
     };
   }
 }

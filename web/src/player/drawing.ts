@@ -44,6 +44,8 @@ export interface Drawing {
   background: RGB;
   paths: PathSpec[];
   dt: number;
+  /** (3T,) particle indices of the constant strain triangles drawn filled by their strain. */
+  triangles: Uint32Array;
 }
 
 function fill(count: number, color: RGB): Float32Array {
@@ -52,8 +54,11 @@ function fill(count: number, color: RGB): Float32Array {
   return out;
 }
 
-/** The drawing data of a scene, with the course's default colours where it sets none. */
-export function drawingOf(scene: Scene): Drawing {
+/**
+ * The drawing data of a scene, with the course's default colours where it sets
+ * none; `triangles` are those of the `loaded` message (in the frames' strain order).
+ */
+export function drawingOf(scene: Scene, triangles: [number, number, number][] = []): Drawing {
   const n = scene.particles.length;
   const radii = Float32Array.from(scene.particles, (p) => p.radius);
   const colors = fill(n, DEFAULT_PARTICLE_COLOR);
@@ -87,6 +92,7 @@ export function drawingOf(scene: Scene): Drawing {
       .filter((p) => p.i >= 0 && p.i < n)
       .map((p) => ({ particle: p.i, points: Math.ceil(p.duration / dt), color: [p.r, p.g, p.b] as RGB })),
     dt,
+    triangles: Uint32Array.from(triangles.flat()),
   };
 }
 

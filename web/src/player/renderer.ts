@@ -9,11 +9,20 @@
  * drawn as point sprites and 1-pixel lines from that buffer instead: the same
  * picture with a vertex per particle and two per edge, which a software
  * rasteriser draws several times faster. No per-particle or per-edge work
- * happens on the CPU.
+ * happens on the CPU. Constant strain triangles, when shown, are filled under
+ * the edges and particles in the colour of their strain (three vertices each,
+ * built on the CPU: a few floats per triangle).
  */
 
+/** What fills the drawing's triangles: the frame's strain (T) and the colour map's range. */
+export interface StrainFill {
+  strain: Float32Array;
+  range: number;
+}
+
 import type { Drawing, RGB } from "./drawing";
-import { CAPSULE_FS, CAPSULE_VS, DISC_FS, DISC_VS, FLAT_FS, FLAT_VS, POINT_FS, POINT_VS } from "./shaders";
+import { CAPSULE_FS, CAPSULE_VS, DISC_FS, DISC_VS, FLAT_FS, FLAT_VS, POINT_FS, POINT_VS, TRI_FS, TRI_VS } from "./shaders";
+import { triangleColors } from "./strain";
 import type { View } from "./view";
 
 /** Thinnest a disc or capsule is drawn, in CSS pixels, so small things stay visible. */
@@ -85,6 +94,12 @@ export class Renderer {
   private readonly flat: WebGLProgram;
   private readonly point: WebGLProgram;
   private readonly line: WebGLProgram;
+  private readonly tri: WebGLProgram;
+  private readonly triToClip: WebGLUniformLocation | null;
+  private readonly triVao: WebGLVertexArrayObject;
+  private readonly triBuffers: { positions: WebGLBuffer; colors: WebGLBuffer };
+  private triPositions = new Float32Array(0);
+  private triColors = new Float32Array(0);
   private readonly u: { disc: Uniforms; capsule: Uniforms; flat: Uniforms; point: Uniforms & { pixelsPerUnit: WebGLUniformLocation | null }; line: Uniforms };
   private readonly pointVao: WebGLVertexArrayObject;
   private readonly lineVao: WebGLVertexArrayObject;
@@ -111,6 +126,9 @@ export class Renderer {
     this.point = compile(gl, POINT_VS, POINT_FS);
     // Thin edges: the flat program on the positions buffer, drawn by edge index.
     this.line = compile(gl, FLAT_VS, FLAT_FS);
+    this.tri = compile(gl, TRI_VS, TRI_FS);
+    this.triToClip = gl.getUniformLocation(this.tri, "toClip");
+    this.triBuffers = { positions: gl.createBuffer()!, colors: gl.createBuffer()! };
     this.u = {
       disc: uniforms(gl, this.disc), capsule: uniforms(gl, this.capsule), flat: uniforms(gl, this.flat),
       point: { ...uniforms(gl, this.point), pixelsPerUnit: gl.getUniformLocation(this.point, "pixelsPerUnit") },
@@ -154,6 +172,11 @@ export class Renderer {
     this.attribute(0, this.buffers.positions, 2, 0);
     this.attribute(1, this.buffers.radii, 1, 0);
     this.attribute(2, this.buffers.colors, 3, 0);
+
+    this.triVao = gl.createVertexArray()!;
+    gl.bindVertexArray(this.triVao);
+    this.attribute(0, this.triBuffers.positions, 2, 0);
+    this.attribute(1, this.triBuffers.colors, 3, 0);
 
     this.lineVao = gl.createVertexArray()!;
     gl.bindVertexArray(this.lineVao);
@@ -202,6 +225,9 @@ export class Renderer {
     const width = Math.max(1, Math.min(TEX_WIDTH, drawing.n));
     this.texHeight = Math.max(1, Math.ceil(drawing.n / width));
     this.staging = new Float32Array(2 * width * this.texHeight);
+    const t = drawing.triangles.length / 3;
+    this.triPositions = new Float32Array(6 * t);
+    this.triColors = new Float32Array(9 * t);
     gl.bindTexture(gl.TEXTURE_2D, this.texture);
     gl.texImage2D(gl.TEXTURE_2D, 0, gl.RG32F, width, this.texHeight, 0, gl.RG, gl.FLOAT, this.staging);
   }
@@ -218,9 +244,10 @@ export class Renderer {
 
   /**
    * Draw one frame: `positions` (2N float32) of the drawing's particles and,
-   * per path of the drawing, the line strip's points (2K float32 each).
+   * per path of the drawing, the line strip's points (2K float32 each); with
+   * `fill`, the drawing's triangles filled by their strain.
    */
-  draw(positions: Float32Array, view: View, paths: Float32Array[]): void {
+  draw(positions: Float32Array, view: View, paths: Float32Array[], fill: StrainFill | null = null): void {
     const gl = this.gl;
     const d = this.drawing;
     gl.viewport(0, 0, this.canvas.width, this.canvas.height);
@@ -234,6 +261,7 @@ export class Renderer {
     const minRadius = MIN_RADIUS_PX / view.scale;
 
     this.drawHalfplanes(d, view, toClip);
+    if (fill && d.triangles.length > 0) this.drawTriangles(d, positions, fill, toClip);
     paths.forEach((points, k) => {
       const color = d.paths[k]?.color ?? [0, 0, 0];
       this.drawFlat(points, gl.LINE_STRIP, toClip, [...color, 1] as [number, number, number, number]);
@@ -288,6 +316,29 @@ export class Renderer {
       gl.bindVertexArray(this.discVao);
       gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, n);
     }
+    gl.bindVertexArray(null);
+  }
+
+  private drawTriangles(d: Drawing, xy: Float32Array, fill: StrainFill, toClip: Float32Array): void {
+    const gl = this.gl;
+    const tris = d.triangles;
+    const out = this.triPositions;
+    for (let k = 0; k < tris.length; k++) {
+      const i = tris[k]!;
+      out[2 * k] = xy[2 * i]!;
+      out[2 * k + 1] = xy[2 * i + 1]!;
+    }
+    triangleColors(fill.strain.subarray(0, tris.length / 3), fill.range, this.triColors);
+    gl.useProgram(this.tri);
+    gl.uniformMatrix3fv(this.triToClip, false, toClip);
+    gl.bindVertexArray(this.triVao);
+    gl.bindBuffer(gl.ARRAY_BUFFER, this.triBuffers.positions);
+    gl.bufferData(gl.ARRAY_BUFFER, out, gl.STREAM_DRAW);
+    gl.bindBuffer(gl.ARRAY_BUFFER, this.triBuffers.colors);
+    gl.bufferData(gl.ARRAY_BUFFER, this.triColors, gl.STREAM_DRAW);
+    gl.disable(gl.BLEND); // opaque fill
+    gl.drawArrays(gl.TRIANGLES, 0, tris.length);
+    gl.enable(gl.BLEND);
     gl.bindVertexArray(null);
   }
 

@@ -86,6 +86,24 @@ void main() {
   outColor = vec4(vColor, alpha);
 }`;
 
+/** Filled triangles with a colour per vertex (constant strain triangles by their strain). */
+export const TRI_VS = `#version 300 es
+layout(location = 0) in vec2 position;
+layout(location = 1) in vec3 color;
+uniform mat3 toClip;
+out vec3 vColor;
+void main() {
+  vColor = color;
+  vec3 p = toClip * vec3(position, 1.0);
+  gl_Position = vec4(p.xy, 0.0, 1.0);
+}`;
+
+export const TRI_FS = `#version 300 es
+precision highp float;
+in vec3 vColor;
+out vec4 outColor;
+void main() { outColor = vec4(vColor, 1.0); }`;
+
 /** Plain geometry (halfplanes, paths) in one colour. */
 export const FLAT_VS = `#version 300 es
 layout(location = 0) in vec2 position;
