@@ -14,6 +14,9 @@ from fosssim.io.json import scene_from_dict
 from fosssim.simulation import Simulation
 
 READY = "window.__fosssim && window.__fosssim.ready"
+# The ends of the page's diverging map (web/src/player/strain.ts); white in the middle.
+STRETCHED = (0.698, 0.094, 0.169)
+COMPRESSED = (0.129, 0.4, 0.675)
 
 
 def _open_demo(page: Any, name: str) -> None:
@@ -62,13 +65,19 @@ def _check_triangle_colours(page: Any, scene_json: dict[str, Any], shot: Path) -
     pixels, box = _canvas_pixels(page, shot)
     X = np.array(page.evaluate("window.__fosssim.positions()")).reshape(-1, 2)
     for t, sign in ((int(np.argmax(strain)), 1), (int(np.argmin(strain)), -1)):
-        assert sign * strain[t] > 0.2 * R, (strain[t], R)  # clearly coloured, not near white
+        assert sign * strain[t] > 0.1 * R, (strain[t], R)  # coloured, not white
         cx, cy = X[tris[t]].mean(axis=0)
-        r, g, b = _pixel_at(page, pixels, box, cx, cy)
+        rgb = _pixel_at(page, pixels, box, cx, cy)
+        r, g, b = rgb
         if sign > 0:
-            assert r > b + 40 and r > g + 30, (t, strain[t], (r, g, b))  # reddish: stretched
+            assert r > b + 10 and r > g + 10, (t, strain[t], R, rgb)  # reddish: stretched
         else:
-            assert b > r + 40, (t, strain[t], (r, g, b))  # bluish: compressed
+            assert b > r + 10, (t, strain[t], R, rgb)  # bluish: compressed
+        # and as deep as the map says: white blended toward the end colour by |strain| / R
+        end = STRETCHED if sign > 0 else COMPRESSED
+        u = min(1.0, abs(strain[t]) / R)
+        want = 255 * (1 + u * (np.array(end) - 1))
+        np.testing.assert_allclose(rgb, want, atol=10, err_msg=f"triangle {t} strain {strain[t]}")
 
 
 def test_elastic_sheet_demo_shows_strain_colours(page: Any, shots: Path) -> None:
@@ -84,3 +93,63 @@ def test_elastic_sheet_demo_shows_strain_colours(page: Any, shots: Path) -> None
     page.screenshot(path=str(shots / "elastic-sheet-no-strain.png"))
     page.click("#strain-toggle")
     page.wait_for_function("window.__fosssim.strainShown", timeout=5_000)
+
+
+def _mesh_field(page: Any, name: str) -> Any:
+    return page.locator(f"input[data-mesh='{name}']")
+
+
+def _open_mesh_form(page: Any) -> None:
+    page.wait_for_function(READY, timeout=30_000)
+    page.select_option("#scene-picker", "*new")
+    page.wait_for_function("window.__fosssim.scene.particles.length === 0", timeout=10_000)
+    page.click("details[data-section=mesh] > summary")
+
+
+def test_a_sheet_made_with_the_mesh_form_plays_with_strain_colours(page: Any, shots: Path) -> None:
+    _open_mesh_form(page)
+    for name, value in (("width", "2"), ("height", "0.5"), ("nx", "10"), ("ny", "3"),
+                        ("youngsmodulus", "1500"), ("cx", "1"), ("cy", "0")):
+        _mesh_field(page, name).fill(value)
+    assert page.locator("input[data-mesh-fixed=left]").is_checked()  # "fix left edge" by default
+    page.screenshot(path=str(shots / "mesh-form.png"))
+    page.click("[data-action=add-mesh]")
+    page.wait_for_function(f"{READY} && window.__fosssim.triangles.length === 60", timeout=30_000)
+    scene = page.evaluate("window.__fosssim.scene")
+    assert len(scene["particles"]) == 11 * 4
+    assert [p["fixed"] for p in scene["particles"]] == [p["px"] == 0.0 for p in scene["particles"]]
+    types = [f["type"] for f in scene["forces"]]
+    assert types.count("elasticbodycstforce") == 60 and types.count("simplegravity") == 1
+    assert scene["integrator"]["type"] == "implicit-euler"
+    page.click("#play")
+    _pause_at(page, 40)
+    _check_triangle_colours(page, scene, shots / "mesh-sheet-playing.png")
+
+
+def test_mesh_form_shows_problems_at_fields_and_adds_nothing(page: Any, shots: Path) -> None:
+    _open_mesh_form(page)
+    _mesh_field(page, "width").fill("-1")
+    msg = page.locator("input[data-mesh='width'] + .field-msg")
+    assert "greater than 0" in msg.inner_text()
+    page.click("[data-action=add-mesh]")
+    page.wait_for_timeout(300)
+    assert page.evaluate("window.__fosssim.scene.particles.length") == 0
+    _mesh_field(page, "width").fill("2")
+    assert msg.inner_text() == ""
+    # A polygon whose edges cross passes the page's checks; the server's problem shows at the field.
+    page.select_option("select[data-mesh-shape]", "polygon")
+    _mesh_field(page, "points").fill("0 0; 1 1; 1 0; 0 1")
+    page.click("[data-action=add-mesh]")
+    points_msg = page.locator("input[data-mesh='points'] + .field-msg")
+    points_msg.wait_for(state="visible", timeout=10_000)
+    assert "cross" in points_msg.inner_text()
+    page.screenshot(path=str(shots / "mesh-form-problem.png"))
+    assert page.evaluate("window.__fosssim.scene.particles.length") == 0
+    # A rod then adds fine to the same scene.
+    page.select_option("select[data-mesh-shape]", "rod")
+    _mesh_field(page, "points").fill("0 0; 2 0")
+    _mesh_field(page, "segments").fill("8")
+    page.click("[data-action=add-mesh]")
+    page.wait_for_function("window.__fosssim.scene.particles.length === 9", timeout=10_000)
+    types = [f["type"] for f in page.evaluate("window.__fosssim.scene.forces")]
+    assert types.count("elasticbodyspringforce") == 8 and types.count("elasticbodybendingforce") == 7

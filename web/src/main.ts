@@ -81,7 +81,7 @@ class App {
       onBinary: (b) => this.onFrame(b),
     });
     this.playback = new Playback({ send: (m) => void this.connection.send(m) });
-    this.forms = new BuilderForms($("#builder"), this.editor, () => this.info);
+    this.forms = new BuilderForms($("#builder"), this.editor, () => this.info, () => (this.fitPending = true));
     this.tools = new CanvasTools(this.overlay, this.editor, {
       view: this.view,
       positions: () => this.shownPositions(),

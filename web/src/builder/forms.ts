@@ -7,6 +7,7 @@
 
 import { h } from "../dom";
 import type { ForceSpec, InfoResponse, ParamInfo } from "../protocol";
+import { MeshForm } from "./mesh";
 import type { SceneEditor } from "./model";
 
 const PAGE = 50;
@@ -23,12 +24,21 @@ const PARTICLE_COLUMNS: [string, string, string][] = [
 export class BuilderForms {
   private particlePage = 0;
   private open = new Set<string>(["simulation", "particles", "edges", "forces"]);
+  /** The Mesh form (its state outlives re-renders); `onBody` is told of each body added. */
+  readonly mesh: MeshForm;
 
   constructor(
     private readonly root: HTMLElement,
     private readonly editor: SceneEditor,
     private readonly info: () => InfoResponse | null,
+    onBody: () => void = () => undefined,
   ) {
+    this.mesh = new MeshForm({
+      add: (scene, gravity) => {
+        this.editor.appendScene(scene, gravity);
+        onBody();
+      },
+    });
     root.addEventListener("input", (e) => this.onInput(e));
     root.addEventListener("change", (e) => this.onInput(e));
   }
@@ -79,6 +89,7 @@ export class BuilderForms {
       this.section("particles", `Particles (${this.editor.scene.particles.length})`, this.particles()),
       this.section("edges", `Edges (${this.editor.scene.edges.length})`, this.edges()),
       this.section("halfplanes", `Halfplanes (${this.editor.scene.halfplanes.length})`, this.halfplanes()),
+      this.section("mesh", "Elastic body (mesh)", this.mesh.render()),
       this.section("forces", `Forces (${this.editor.scene.forces.length})`, this.forces()),
     );
     this.root.scrollTop = scroll;

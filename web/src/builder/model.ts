@@ -356,6 +356,43 @@ export class SceneEditor {
     return this.scene.forces.length - 1;
   }
 
+  /**
+   * Append another scene's particles, edges, forces, colours and paths (an
+   * elastic body from the mesher), their indices moved past this scene's.
+   * Into an empty scene the body also brings its settings (integrator, time
+   * step, duration, viewport). With `gravity`, a simplegravity force of
+   * (0, -9.81) is added unless the scene has one. Returns the first new particle.
+   */
+  appendScene(body: Scene, gravity = false): number {
+    const s = this.scene;
+    const dp = s.particles.length;
+    const de = s.edges.length;
+    if (dp === 0) {
+      s.integrator = { ...body.integrator };
+      s.duration = body.duration;
+      s.viewport = body.viewport ? { ...body.viewport } : null;
+      if (!s.description) s.description = body.description;
+    }
+    s.particles.push(...body.particles.map((p) => ({ ...p })));
+    s.edges.push(...body.edges.map((e) => ({ ...e, i: e.i + dp, j: e.j + dp })));
+    for (const f of body.forces) {
+      const moved: ForceSpec = { ...f };
+      for (const p of this.forceType(f.type)?.params ?? []) {
+        const v = moved[p.name];
+        if (typeof v !== "number") continue;
+        if (p.kind === "particle") moved[p.name] = v + dp;
+        else if (p.kind === "edge") moved[p.name] = v + de;
+      }
+      s.forces.push(moved);
+    }
+    s.particlecolors.push(...body.particlecolors.map((c) => ({ ...c, i: c.i + dp })));
+    s.edgecolors.push(...body.edgecolors.map((c) => ({ ...c, i: c.i + de })));
+    s.particlepaths.push(...body.particlepaths.map((c) => ({ ...c, i: c.i + dp })));
+    if (gravity && !s.forces.some((f) => f.type === "simplegravity")) s.forces.push({ type: "simplegravity", fx: 0, fy: -9.81 });
+    this.changed(true);
+    return dp;
+  }
+
   deleteForce(k: number): void {
     if (k < 0 || k >= this.scene.forces.length) return;
     this.scene.forces.splice(k, 1);
