@@ -360,7 +360,7 @@ export class SceneEditor {
    * Append another scene's particles, edges, forces, colours and paths (an
    * elastic body from the mesher), their indices moved past this scene's.
    * Into an empty scene the body also brings its settings (integrator, time
-   * step, duration, viewport). With `gravity`, a simplegravity force of
+   * step, duration); the view is fitted to the particles. With `gravity`, a simplegravity force of
    * (0, -9.81) is added unless the scene has one. Returns the first new particle.
    */
   appendScene(body: Scene, gravity = false): number {
@@ -370,7 +370,6 @@ export class SceneEditor {
     if (dp === 0) {
       s.integrator = { ...body.integrator };
       s.duration = body.duration;
-      s.viewport = body.viewport ? { ...body.viewport } : null;
       if (!s.description) s.description = body.description;
     }
     s.particles.push(...body.particles.map((p) => ({ ...p })));
