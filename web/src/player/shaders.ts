@@ -8,6 +8,9 @@ vec2 positionOf(int i) {
   return texelFetch(positions, ivec2(i % texWidth, i / texWidth), 0).xy;
 }`;
 
+/** The vertex shaders' last line for a `position` in scene units. */
+const TO_CLIP = "gl_Position = vec4((toClip * vec3(position, 1.0)).xy, 0.0, 1.0);";
+
 /** Discs: one instanced quad per particle, cut to a circle in the fragment shader. */
 export const DISC_VS = `#version 300 es
 layout(location = 0) in vec2 corner;
@@ -94,8 +97,7 @@ uniform mat3 toClip;
 out vec3 vColor;
 void main() {
   vColor = color;
-  vec3 p = toClip * vec3(position, 1.0);
-  gl_Position = vec4(p.xy, 0.0, 1.0);
+  ${TO_CLIP}
 }`;
 
 export const TRI_FS = `#version 300 es
@@ -109,8 +111,7 @@ export const FLAT_VS = `#version 300 es
 layout(location = 0) in vec2 position;
 uniform mat3 toClip;
 void main() {
-  vec3 p = toClip * vec3(position, 1.0);
-  gl_Position = vec4(p.xy, 0.0, 1.0);
+  ${TO_CLIP}
 }`;
 
 export const FLAT_FS = `#version 300 es
@@ -136,8 +137,7 @@ void main() {
   vColor = color;
   sizePx = 2.0 * max(radius, minRadius) * pixelsPerUnit + 1.0;
   gl_PointSize = sizePx;
-  vec3 p = toClip * vec3(position, 1.0);
-  gl_Position = vec4(p.xy, 0.0, 1.0);
+  ${TO_CLIP}
 }`;
 
 export const POINT_FS = `#version 300 es
