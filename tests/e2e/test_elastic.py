@@ -10,7 +10,7 @@ import numpy as np
 from e2e.harness import decode_png
 from fosssim.demos import load_demo
 from fosssim.forces.elastic_cst import triangle_strain
-from fosssim.io.json import scene_from_dict
+from fosssim.io.json import scene_from_dict, scene_to_dict
 from fosssim.simulation import Simulation
 
 READY = "window.__fosssim && window.__fosssim.ready"
@@ -31,7 +31,6 @@ def _pause_at(page: Any, step: int) -> int:
     page.click("#play")  # pause
     page.wait_for_function("!window.__fosssim.playing", timeout=10_000)
     page.wait_for_timeout(300)  # the last frames arrive and the playhead settles
-    page.evaluate("window.__fosssim.playhead")
     return int(page.evaluate("window.__fosssim.step"))
 
 
@@ -84,7 +83,6 @@ def test_elastic_sheet_demo_shows_strain_colours(page: Any, shots: Path) -> None
     _open_demo(page, "elastic-sheet")
     assert page.locator("#strain-toggle").is_checked()
     _pause_at(page, 40)
-    from fosssim.io.json import scene_to_dict
     _check_triangle_colours(page, scene_to_dict(load_demo("elastic-sheet")), shots / "elastic-sheet.png")
     # The toggle turns the fill and the bar off (and on again).
     page.click("#strain-toggle")

@@ -28,6 +28,8 @@ describe("drawingOf", () => {
     expect(Array.from(d.radii)).toEqual(Array.from(new Float32Array([0.1, 0.2, 0.3])));
     expect(Array.from(d.edges)).toEqual([0, 2]);
     expect(d.paths).toEqual([{ particle: 2, points: 26, color: [0, 0, 1] }]);
+    expect(d.triangles.length).toBe(0);
+    expect(Array.from(drawingOf(scene, [[0, 1, 2], [2, 1, 0]]).triangles)).toEqual([0, 1, 2, 2, 1, 0]);
     expect(Array.from(initialPositions(scene))).toEqual([0, -0, 1, -1, 2, -2]);
   });
 });

@@ -44,6 +44,14 @@ describe("strain colour map", () => {
     close(Array.from(out.subarray(9)), [...COMPRESSED, ...COMPRESSED, ...COMPRESSED]);
   });
 
+  it("per-vertex colours equal the map's colour of each strain", () => {
+    const strain = Float32Array.from([-0.3, -0.05, 0, 0.01, 0.07, Number.NaN]);
+    const out = triangleColors(strain, 0.1);
+    strain.forEach((s, t) => {
+      for (let v = 0; v < 3; v++) close(Array.from(out.subarray(9 * t + 3 * v, 9 * t + 3 * v + 3)), strainColor(s, 0.1));
+    });
+  });
+
   it("bar: gradient from compressed to stretched through white; numbers as percentages", () => {
     const g = colorBarGradient(3);
     expect(g).toBe("linear-gradient(to right, rgb(33, 102, 172) 0.0%, rgb(255, 255, 255) 50.0%, rgb(178, 24, 43) 100.0%)");

@@ -28,19 +28,27 @@ export function strainRange(maxAbs: number): number {
   return 10 * power;
 }
 
-/** The colour of strain `s` on the range [-range, range] (clamped at the ends; NaN is at rest). */
-export function strainColor(s: number, range: number): RGB {
+/** Write the colour of strain `s` on [-range, range] at out[at..at+3) (clamped; NaN is at rest). */
+function writeColor(s: number, range: number, out: { [k: number]: number }, at: number): void {
   const u = Number.isFinite(s) ? Math.max(-1, Math.min(1, s / range)) : 0;
   const end = u < 0 ? COMPRESSED : STRETCHED;
   const a = Math.abs(u);
-  return [AT_REST[0] + a * (end[0] - AT_REST[0]), AT_REST[1] + a * (end[1] - AT_REST[1]), AT_REST[2] + a * (end[2] - AT_REST[2])];
+  for (let c = 0; c < 3; c++) out[at + c] = AT_REST[c]! + a * (end[c]! - AT_REST[c]!);
+}
+
+/** The colour of strain `s` on the range [-range, range] (clamped at the ends; NaN is at rest). */
+export function strainColor(s: number, range: number): RGB {
+  const c: RGB = [0, 0, 0];
+  writeColor(s, range, c, 0);
+  return c;
 }
 
 /** Per-vertex colours (9T float32: each triangle's colour three times) of `strain` (T). */
 export function triangleColors(strain: Float32Array, range: number, out = new Float32Array(9 * strain.length)): Float32Array {
   for (let t = 0; t < strain.length; t++) {
-    const c = strainColor(strain[t]!, range);
-    for (let v = 0; v < 3; v++) out.set(c, 9 * t + 3 * v);
+    writeColor(strain[t]!, range, out, 9 * t); // no allocation per triangle
+    out.copyWithin(9 * t + 3, 9 * t, 9 * t + 3);
+    out.copyWithin(9 * t + 6, 9 * t, 9 * t + 3);
   }
   return out;
 }
