@@ -92,7 +92,7 @@ class App {
       status: (text) => ($("#canvas-hint").textContent = text),
     });
     this.controls = new Controls(this.playback, this.store, this.view, { redraw: () => undefined, fit: () => this.fit() }, () => this.editor.scene.duration);
-    this.strainBar = new StrainBar(() => undefined);
+    this.strainBar = new StrainBar();
     this.plots = new Plots($("#plot-energy"), $("#plot-momentum"), this.store);
     this.editor.onChange((structural) => this.onEdit(structural));
     this.bindMenus();

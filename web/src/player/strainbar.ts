@@ -16,7 +16,7 @@ export class StrainBar {
   private readonly ticks: HTMLElement[];
   private shownRange = NaN;
 
-  constructor(onToggle: () => void) {
+  constructor() {
     this.ticks = [h("span", {}), h("span", {}), h("span", {})];
     this.bar.replaceChildren(
       h("div", { class: "strain-title" }, "strain"),
@@ -24,7 +24,6 @@ export class StrainBar {
       h("div", { class: "strain-ticks" }, ...this.ticks),
       h("div", { class: "strain-ends" }, h("span", {}, "compressed"), h("span", {}, "stretched")),
     );
-    this.toggle.addEventListener("change", onToggle);
   }
 
   /** Whether triangles should be filled now (the scene has some and the toggle is on). */
