@@ -314,10 +314,10 @@ def _scene(points: FloatArray, particles: list[Particle], forces: list[ForceSpec
         forces = forces + [ForceSpec(type="simplegravity", fx=0.0, fy=-float(setup.gravity))]
     lo, hi = points.min(axis=0), points.max(axis=0)
     mid = 0.5 * (lo + hi)
-    extent = float(np.max(hi - lo))
+    extent = float(np.max(hi - lo))  # the viewport's size is half the side of the view
     scene = Scene(description=description, duration=setup.duration,
                   integrator=Integrator(type=setup.integrator, dt=setup.dt),
-                  viewport=Viewport(cx=float(mid[0]), cy=float(mid[1]), size=1.5 * extent),
+                  viewport=Viewport(cx=float(mid[0]), cy=float(mid[1]), size=0.75 * extent),
                   particles=particles, edges=edges, forces=forces)
     return validate(scene)
 

@@ -22,7 +22,7 @@ def two_particle_spring() -> Scene:
     return Scene(
         description="Two particles joined by a spring, thrown sideways (the classic first scene).",
         duration=20.0, integrator=Integrator(type="symplectic-euler", dt=0.01),
-        viewport=Viewport(cx=0.0, cy=6.0, size=14.0),
+        viewport=Viewport(cx=0.0, cy=6.0, size=9.0),
         particles=[Particle(m=1, px=-4, py=0, vx=1, vy=1, radius=1),
                    Particle(m=1, px=4, py=0, vx=1, vy=1, radius=1)],
         edges=[Edge(i=0, j=1)],
@@ -40,7 +40,7 @@ def pendulum_chain(links: int = 6) -> Scene:
     return Scene(
         description="A pendulum chain of stiff springs under gravity (linearized implicit Euler).",
         duration=20.0, integrator=Integrator(type="linearized-implicit-euler", dt=0.005),
-        viewport=Viewport(cx=0.0, cy=-1.5, size=7.5), particles=ps, edges=edges, forces=forces,
+        viewport=Viewport(cx=0.0, cy=-1.5, size=3.5), particles=ps, edges=edges, forces=forces,
         particlecolors=[IndexedColor(i=0, r=0.2, g=0.2, b=0.2)],
         particlepaths=[ParticlePath(i=links, duration=4.0, r=0.1, g=0.3, b=0.9)],
     )
@@ -84,7 +84,7 @@ def cloth(g: int = 20, size: float = 4.0, *, shear: bool = True, pinned: bool = 
     return Scene(
         description=f"A {g}x{g} cloth of springs pinned at two corners.",
         duration=10.0, integrator=Integrator(type=integrator, dt=dt),
-        viewport=Viewport(cx=0.0, cy=-size / 2, size=size * 1.6), particles=ps, edges=es,
+        viewport=Viewport(cx=0.0, cy=-size / 2, size=size * 0.8), particles=ps, edges=es,
         forces=forces,
     )
 
@@ -94,7 +94,7 @@ def orbit() -> Scene:
     return Scene(
         description="A planet on an elliptical orbit around a fixed sun (symplectic Euler keeps it closed).",
         duration=60.0, integrator=Integrator(type="symplectic-euler", dt=0.005),
-        viewport=Viewport(cx=0.0, cy=0.0, size=6.0),
+        viewport=Viewport(cx=0.0, cy=0.0, size=3.0),
         particles=[Particle(m=1000.0, px=0, py=0, fixed=True, radius=0.25),
                    Particle(m=1.0, px=2.0, py=0, vx=0, vy=1.8, radius=0.08)],
         forces=[ForceSpec(type="gravitationalforce", i=0, j=1, G=0.01)],
@@ -119,7 +119,7 @@ def vortex() -> Scene:
         paths.append(ParticlePath(i=k + 2, duration=5.0, r=0.1, g=0.2, b=0.9))
     return Scene(description="Particles carried around two vortices.", duration=60.0,
                  integrator=Integrator(type="symplectic-euler", dt=0.005),
-                 viewport=Viewport(cx=0.0, cy=2.5, size=12.0), particles=ps, forces=forces,
+                 viewport=Viewport(cx=0.0, cy=2.5, size=5.0), particles=ps, forces=forces,
                  particlecolors=colors, particlepaths=paths)
 
 
@@ -155,7 +155,7 @@ def collision_box(n: int = 120, seed: int = 3) -> Scene:
     return Scene(
         description="A gas of balls in a box: elastic impulse collisions between balls and walls.",
         duration=30.0, integrator=Integrator(type="symplectic-euler", dt=0.005),
-        viewport=Viewport(cx=0.0, cy=0.0, size=9.0), particles=ps, halfplanes=walls,
+        viewport=Viewport(cx=0.0, cy=0.0, size=4.5), particles=ps, halfplanes=walls,
         collision=Collision(type="simple", COR=1.0), collisiondetection="contest",
         particlecolors=colors,
     )
