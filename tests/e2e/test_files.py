@@ -88,8 +88,7 @@ def test_a_broken_file_says_where(page: Any) -> None:
 
 
 def test_every_course_scene_opens(page: Any) -> None:
-    """Each course scene goes through the page's import (/api/parse) and load path; those the core
-    can simulate play, the others are refused with the server's reason shown."""
+    """Each course scene goes through the page's import (/api/parse) and load path and plays."""
     need_oracle()
     root = oracle_path("MANIFEST.tsv").parent
     rels = [line.split("\t")[0] for line in (root / "MANIFEST.tsv").read_text().splitlines()[1:] if line]
@@ -122,12 +121,8 @@ def test_every_course_scene_opens(page: Any) -> None:
     assert len(results) == len(rels)
     played = [k for k, v in results.items() if v == "played"]
     others = {k: v for k, v in results.items() if v != "played"}
-    theme1 = [k for k in rels if k.startswith("t1")]
-    assert set(theme1) <= set(played), {k: results[k] for k in theme1 if results[k] != "played"}
-    for name, why in others.items():
-        # Until the core handles collisions (and other themes), the page must say why, not hang.
-        assert why.startswith("refused: ") and "not supported yet" in why, (name, why)
-    print(f"{len(played)} of {len(rels)} course scenes played; {len(others)} refused with a reason")
+    assert not others, others
+    assert len(played) == len(rels)
 
 
 def test_save_into_the_workspace_and_download_every_format(page: Any, server_workspace: Path, shots: Path) -> None:
