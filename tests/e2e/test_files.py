@@ -112,7 +112,7 @@ def test_every_course_scene_opens(page: Any) -> None:
             const want = Math.min(3, Math.ceil(scene.duration / scene.integrator.dt) + 1);
             const ok = await wait(() => (window.__fosssim.ready && window.__fosssim.positions().length === 2 * n
                                          && window.__fosssim.frames >= want)
-                                        || !document.querySelector("#problems").hidden, 20000);
+                                        || !document.querySelector("#problems").hidden, 60000);  // the 15,004-particle scene needs seconds on a busy machine
             const problems = document.querySelector("#problems");
             out[name] = !ok ? "timed out" : problems.hidden ? "played" : "refused: " + problems.innerText;
         }

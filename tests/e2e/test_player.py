@@ -6,6 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from fosssim.demos import load_demo
+
 READY = "window.__fosssim && window.__fosssim.ready"
 
 
@@ -37,7 +39,9 @@ def test_keyboard_play_pause_step_reset_pan_zoom(page: Any, shots: Path) -> None
     assert state(page)["view"]["cy"] > v["cy"]
     page.click("#fit")
     fitted = state(page)["view"]
-    assert (fitted["cx"], fitted["cy"], fitted["half"]) == (0, 6, 14)  # the demo's viewport
+    vp = load_demo("spring").viewport
+    assert vp is not None
+    assert (fitted["cx"], fitted["cy"], fitted["half"]) == (vp.cx, vp.cy, vp.size)  # the demo's
     # Typing in a field is not a shortcut.
     page.locator('input[data-path="duration"]').press("s")
     page.wait_for_timeout(200)
