@@ -10,7 +10,14 @@ import type { ForceSpec, InfoResponse, ParamInfo } from "../protocol";
 import { MeshForm } from "./mesh";
 import type { SceneEditor } from "./model";
 
+/**
+ * Rows (or force cards) per page of a list. Every field on the page costs the
+ * browser work at each animation frame while a scene plays, so long lists are
+ * paged rather than rendered whole.
+ */
 const PAGE = 50;
+
+type Paged = "particles" | "edges" | "forces";
 
 const PARTICLE_COLUMNS: [string, string, string][] = [
   ["px", "x", "position x"],
@@ -22,7 +29,7 @@ const PARTICLE_COLUMNS: [string, string, string][] = [
 ];
 
 export class BuilderForms {
-  private particlePage = 0;
+  private readonly page: Record<Paged, number> = { particles: 0, edges: 0, forces: 0 };
   private open = new Set<string>(["simulation", "particles", "edges", "forces"]);
   /** The Mesh form (its state outlives re-renders); `onBody` is told of each body added. */
   readonly mesh: MeshForm;
@@ -152,12 +159,34 @@ export class BuilderForms {
     return h("button", { class: "icon danger", title: label, "aria-label": label, onclick: action }, "×");
   }
 
+  /** The shown page of list `list` of `total` items: its first index and its pager (null for one page). */
+  private paged(list: Paged, total: number): { start: number; end: number; pager: HTMLElement | null } {
+    const pages = Math.max(1, Math.ceil(total / PAGE));
+    this.page[list] = Math.min(this.page[list], pages - 1);
+    const start = this.page[list] * PAGE;
+    const end = Math.min(total, start + PAGE);
+    const pager =
+      pages > 1
+        ? h(
+            "div",
+            { class: "pager" },
+            h("button", { disabled: this.page[list] === 0, onclick: () => { this.page[list]--; this.render(); } }, "‹ previous"),
+            ` ${list} ${start}–${end - 1} of ${total} `,
+            h("button", { disabled: this.page[list] >= pages - 1, onclick: () => { this.page[list]++; this.render(); } }, "next ›"),
+          )
+        : null;
+    return { start, end, pager };
+  }
+
+  /** Show the last page of `list` (where an item about to be added appears). */
+  private toLastPage(list: Paged, total: number): void {
+    this.page[list] = Math.floor(total / PAGE);
+  }
+
   private particles(): HTMLElement {
     const ps = this.editor.scene.particles;
-    const pages = Math.max(1, Math.ceil(ps.length / PAGE));
-    this.particlePage = Math.min(this.particlePage, pages - 1);
-    const start = this.particlePage * PAGE;
-    const rows = ps.slice(start, start + PAGE).map((_, k) => {
+    const { start, end, pager } = this.paged("particles", ps.length);
+    const rows = ps.slice(start, end).map((_, k) => {
       const i = start + k;
       return h(
         "tr",
@@ -168,16 +197,6 @@ export class BuilderForms {
         h("td", {}, this.deleteButton(`delete particle ${i}`, () => this.editor.deleteParticle(i))),
       );
     });
-    const pager =
-      pages > 1
-        ? h(
-            "div",
-            { class: "pager" },
-            h("button", { disabled: this.particlePage === 0, onclick: () => { this.particlePage--; this.render(); } }, "‹ previous"),
-            ` particles ${start}–${Math.min(ps.length, start + PAGE) - 1} of ${ps.length} `,
-            h("button", { disabled: this.particlePage >= pages - 1, onclick: () => { this.particlePage++; this.render(); } }, "next ›"),
-          )
-        : null;
     return h(
       "div",
       {},
@@ -186,32 +205,30 @@ export class BuilderForms {
         ? h("table", { class: "table" }, h("thead", {}, h("tr", {}, h("th", {}, "#"), ...PARTICLE_COLUMNS.map(([, l, t]) => h("th", { title: t }, l)), h("th", { title: "fixed in place" }, "fixed"), h("th", {}))), h("tbody", {}, ...rows))
         : null,
       pager,
-      h("button", { class: "add", "data-action": "add-particle", onclick: () => { this.particlePage = Math.floor(ps.length / PAGE); this.editor.addParticle(); } }, "+ Add particle"),
+      h("button", { class: "add", "data-action": "add-particle", onclick: () => { this.toLastPage("particles", ps.length); this.editor.addParticle(); } }, "+ Add particle"),
     );
   }
 
   private edges(): HTMLElement {
     const es = this.editor.scene.edges;
-    const shown = es.slice(0, 200);
+    const { start, end, pager } = this.paged("edges", es.length);
+    const rows = es.slice(start, end).map((_, j) => {
+      const k = start + j;
+      return h("tr", {}, h("td", { class: "index" }, String(k)), h("td", {}, this.input(`edges.${k}.i`, `edge ${k} i`, "first particle")), h("td", {}, this.input(`edges.${k}.j`, `edge ${k} j`, "second particle")), h("td", {}, this.input(`edges.${k}.radius`, `edge ${k} radius`, "radius (>= 0)")), h("td", {}, this.deleteButton(`delete edge ${k}`, () => this.editor.deleteEdge(k))));
+    });
     return h(
       "div",
       {},
-      shown.length
+      es.length
         ? h(
             "table",
             { class: "table" },
             h("thead", {}, h("tr", {}, h("th", {}, "#"), h("th", { title: "first particle" }, "i"), h("th", { title: "second particle" }, "j"), h("th", { title: "radius (>= 0)" }, "r"), h("th", {}))),
-            h(
-              "tbody",
-              {},
-              ...shown.map((_, k) =>
-                h("tr", {}, h("td", { class: "index" }, String(k)), h("td", {}, this.input(`edges.${k}.i`, `edge ${k} i`, "first particle")), h("td", {}, this.input(`edges.${k}.j`, `edge ${k} j`, "second particle")), h("td", {}, this.input(`edges.${k}.radius`, `edge ${k} radius`, "radius (>= 0)")), h("td", {}, this.deleteButton(`delete edge ${k}`, () => this.editor.deleteEdge(k)))),
-              ),
-            ),
+            h("tbody", {}, ...rows),
           )
         : null,
-      es.length > shown.length ? h("p", { class: "hint" }, `showing the first ${shown.length} of ${es.length} edges`) : null,
-      h("button", { class: "add", "data-action": "add-edge", onclick: () => this.editor.addEdge(0, Math.min(1, Math.max(0, this.editor.scene.particles.length - 1))) }, "+ Add edge"),
+      pager,
+      h("button", { class: "add", "data-action": "add-edge", onclick: () => { this.toLastPage("edges", es.length); this.editor.addEdge(0, Math.min(1, Math.max(0, this.editor.scene.particles.length - 1))); } }, "+ Add edge"),
     );
   }
 
@@ -236,13 +253,14 @@ export class BuilderForms {
   private forces(): HTMLElement {
     const types = this.info()?.forces ?? [];
     const picker = h("select", { "aria-label": "force type to add", "data-role": "force-type" }, ...types.map((t) => h("option", { value: t.type, title: t.description }, t.type)));
-    const shown = this.editor.scene.forces.slice(0, 100);
+    const fs = this.editor.scene.forces;
+    const { start, end, pager } = this.paged("forces", fs.length);
     return h(
       "div",
       {},
-      ...shown.map((f, k) => this.forceCard(f, k)),
-      this.editor.scene.forces.length > shown.length ? h("p", { class: "hint" }, `showing the first ${shown.length} of ${this.editor.scene.forces.length} forces`) : null,
-      h("div", { class: "add-force" }, picker, h("button", { class: "add", "data-action": "add-force", onclick: () => picker.value && this.editor.addForce(picker.value) }, "+ Add force")),
+      ...fs.slice(start, end).map((f, j) => this.forceCard(f, start + j)),
+      pager,
+      h("div", { class: "add-force" }, picker, h("button", { class: "add", "data-action": "add-force", onclick: () => { if (!picker.value) return; this.toLastPage("forces", fs.length); this.editor.addForce(picker.value); } }, "+ Add force")),
     );
   }
 
