@@ -4,13 +4,15 @@ direct manipulation on the canvas."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from e2e.harness import decode_png
-from fosssim.io.json import scene_from_dict
+from fosssim.demos import cloth
+from fosssim.io.json import scene_from_dict, scene_to_dict
 from fosssim.simulation import Simulation
 
 READY = "window.__fosssim && window.__fosssim.ready"
@@ -203,3 +205,26 @@ def test_canvas_click_drag_velocity_and_spring(page: Any, shots: Path) -> None:
     assert page.evaluate("window.__fosssim.valid") is True
     page.wait_for_function(READY + " && window.__fosssim.frames === 1")
     page.screenshot(path=str(shots / "canvas-built.png"))
+
+
+def test_long_lists_are_paged_and_every_item_is_reachable(page: Any) -> None:
+    """A 12x12 cloth: 50 edges and 50 forces a page; the pager reaches the rest; a new edge shows."""
+    page.wait_for_function(READY, timeout=30_000)
+    scene = scene_to_dict(cloth(g=12, shear=False))
+    edges, forces = len(scene["edges"]), len(scene["forces"])
+    assert edges > 100 and forces > 100
+    page.evaluate("t => window.__fosssim.loadScene(JSON.parse(t), false)", json.dumps(scene))
+    page.wait_for_function(f"window.__fosssim.scene.edges.length === {edges}")
+    for kind in ("edges", "forces"):
+        paths = page.eval_on_selector_all(
+            f'[data-section="{kind}"] input[data-path]', "els => els.map(e => e.dataset.path)")
+        shown_items = {int(p.split(".")[1]) for p in paths}
+        assert shown_items == set(range(50)), (kind, sorted(shown_items)[:3], len(shown_items))
+        page.click(f'[data-section="{kind}"] .pager button:has-text("next")')
+        paths = page.eval_on_selector_all(
+            f'[data-section="{kind}"] input[data-path]', "els => els.map(e => e.dataset.path)")
+        assert {int(p.split(".")[1]) for p in paths} == set(range(50, 100)), kind
+    page.click('[data-action="add-edge"]')
+    page.wait_for_function(f"window.__fosssim.scene.edges.length === {edges + 1}")
+    assert field(page, f"edges.{edges}.i").count() == 1
+    assert field(page, "edges.50.i").count() == 0
