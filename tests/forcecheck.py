@@ -33,24 +33,24 @@ def gradient(force: Force, x: np.ndarray, v: np.ndarray) -> np.ndarray:
     return g
 
 
+def fd_jacobian(f, z: np.ndarray, h: float = 1e-6) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """Central differences of f: R^n -> R^m (or R), column k = d f / d z_k."""
+    cols = []
+    for k in range(z.size):
+        e = np.zeros_like(z)
+        e[k] = h
+        cols.append((np.asarray(f(z + e)) - np.asarray(f(z - e))) / (2 * h))
+    return np.stack(cols, axis=-1)
+
+
 def fd_gradient(force: Force, x: np.ndarray, v: np.ndarray, h: float = 1e-6) -> np.ndarray:
     """Central differences of the energy."""
-    out = np.empty_like(x)
-    for k in range(len(x)):
-        e = np.zeros_like(x)
-        e[k] = h
-        out[k] = (force.energy(x + e, v) - force.energy(x - e, v)) / (2 * h)
-    return out
+    return fd_jacobian(lambda z: force.energy(z, v), x, h)
 
 
 def fd_hessian(force: Force, x: np.ndarray, v: np.ndarray, h: float = 1e-6) -> np.ndarray:
     """Central differences of the gradient (column k = d grad / d x_k)."""
-    out = np.empty((len(x), len(x)))
-    for k in range(len(x)):
-        e = np.zeros_like(x)
-        e[k] = h
-        out[:, k] = (gradient(force, x + e, v) - gradient(force, x - e, v)) / (2 * h)
-    return out
+    return fd_jacobian(lambda z: gradient(force, z, v), x, h)
 
 
 def assert_derivatives(force: Force, x: np.ndarray, rtol: float = 1e-6) -> None:

@@ -8,6 +8,7 @@ import pytest
 from fosssim.scene import ForceSpec
 from fosssim.sparse import Triplets
 from fosssim.system import System
+from forcecheck import fd_jacobian
 from helpers import random_scene
 
 N = 5
@@ -41,24 +42,12 @@ def dense(sys: System, which: str, x: np.ndarray, v: np.ndarray) -> np.ndarray:
     return H.to_coo(2 * N).toarray()
 
 
-def fd_jacobian(f, z: np.ndarray, h: float = 1e-6) -> np.ndarray:
-    """Central differences of f: R^n -> R^n, column by column."""
-    J = np.zeros((z.size, z.size))
-    for k in range(z.size):
-        e = np.zeros_like(z)
-        e[k] = h
-        J[:, k] = (f(z + e) - f(z - e)) / (2 * h)
-    return J
-
-
 @pytest.mark.parametrize("seed", range(3))
 @pytest.mark.parametrize("name", [n for n in CASES if n not in ("drag", "vortex")])
 def test_gradient_is_derivative_of_energy(name: str, seed: int) -> None:
     sys, x, v = build(name, seed)
     g = sys.gradient(x, v)
-    h = 1e-6
-    fd = np.array([(sys.potential_energy(x + h * e, v) - sys.potential_energy(x - h * e, v)) / (2 * h)
-                   for e in np.eye(2 * N)])
+    fd = fd_jacobian(lambda z: sys.potential_energy(z, v), x)
     if name == "damped spring":  # damping has no potential: compare the elastic part only
         g = System(random_scene(np.random.default_rng(seed), N,
                                 [f.model_copy(update={"b": 0.0}) for f in CASES[name]],
