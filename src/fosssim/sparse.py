@@ -25,13 +25,6 @@ IntArray = NDArray[np.int64]
 FloatArray = NDArray[np.float64]
 
 
-def pair_dofs(i: IntArray, j: IntArray) -> IntArray:
-    """Degrees of freedom of particle pairs: shape (K, 4) = [2i, 2i+1, 2j, 2j+1]."""
-    i = np.asarray(i, dtype=np.int64)
-    j = np.asarray(j, dtype=np.int64)
-    return np.stack([2 * i, 2 * i + 1, 2 * j, 2 * j + 1], axis=1)
-
-
 def particle_dofs(*indices: IntArray) -> IntArray:
     """Degrees of freedom of particle tuples: shape (K, 2d) = [2i, 2i+1, 2j, 2j+1, ...].
 
@@ -42,6 +35,11 @@ def particle_dofs(*indices: IntArray) -> IntArray:
         i = np.asarray(i, dtype=np.int64)
         cols.extend((2 * i, 2 * i + 1))
     return np.stack(cols, axis=1)
+
+
+def pair_dofs(i: IntArray, j: IntArray) -> IntArray:
+    """Degrees of freedom of particle pairs: shape (K, 4) = [2i, 2i+1, 2j, 2j+1]."""
+    return particle_dofs(i, j)
 
 
 def local_pattern(dofs: IntArray) -> tuple[IntArray, IntArray]:

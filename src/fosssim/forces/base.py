@@ -31,7 +31,7 @@ if TYPE_CHECKING:
     from fosssim.system import System
 
 __all__ = ["Param", "Force", "Instances", "FloatArray", "IntArray", "pair_geometry",
-           "pair_gradient", "pair_blocks", "outer", "symmetric", "EYE2"]
+           "pair_blocks", "outer", "symmetric", "EYE2"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -233,18 +233,6 @@ def pair_geometry(x: FloatArray, i: IntArray, j: IntArray) -> tuple[FloatArray, 
     d -= np.take(X, i, axis=0)
     l = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
     return d, l, d / l[:, None]
-
-
-def pair_gradient(dofs_flat: IntArray, g: FloatArray, size: int) -> FloatArray:
-    """Scatter per-pair vectors ``g`` (K, 2) as ``-g`` on i and ``+g`` on j.
-
-    ``dofs_flat`` is ``pair_dofs(i, j).ravel()``. Returns a dense (size,) array. For a
-    hot path prefer a :class:`fosssim.sparse.Scatter` built once (``Scatter.pairs``).
-    """
-    w = np.empty((g.shape[0], 4))
-    w[:, 0:2] = -g
-    w[:, 2:4] = g
-    return np.bincount(dofs_flat, weights=w.ravel(), minlength=size)
 
 
 def pair_blocks(B: FloatArray) -> FloatArray:
