@@ -4,14 +4,17 @@ Starts ``fosssim serve``, opens the page in headless Debian Chromium, and measur
 in the page the intervals between requestAnimationFrame callbacks
 (``window.__fosssim.frameTimes``) and the frames it received from the server,
 first for the two-particle spring demo (the baseline, same process, same
-browser), then for a cloth of 10,000 particles and ~20,000 springs. Also times
+browser), then for a cloth of 10,000 particles and ~20,000 springs as the page
+draws it (on a software WebGL: on the CPU, see web/src/player/raster.ts), then
+for the same cloth drawn by WebGL alone (``setRaster('gpu')``), then for the cloth
+between four walls (halfplanes) with a particle's path. Also times
 the cloth's stepping in this process and the frames the server sends a plain
 WebSocket client, to set the page's numbers against.
 
     .venv/bin/python bench/bench_web.py [--seconds 8] [--grid 100] [--dt 0.001]
 
 Headless Chromium draws with SwiftShader (WebGL on the CPU) here; a desktop
-browser with a GPU draws faster, so these numbers are an upper bound.
+browser with a GPU draws faster, so these frame times are an upper bound.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ from e2e.harness import VIEWPORT, Server, launch  # noqa: E402
 
 from fosssim.demos import cloth  # noqa: E402
 from fosssim.io.json import scene_to_dict  # noqa: E402
+from fosssim.scene import Halfplane, ParticlePath  # noqa: E402
 from fosssim.server import protocol as P  # noqa: E402
 from fosssim.server.session import LocalStepper  # noqa: E402
 
@@ -62,12 +66,13 @@ def measure(page: Any, seconds: float) -> dict[str, float]:
     }
 
 
-def wait_playing(page: Any, n: int, timeout_s: float = 600.0) -> None:
-    """Until the page shows frames of an ``n``-particle scene past step 0 and more arrive."""
+def wait_playing(page: Any, n: int, timeout_s: float = 600.0, also: str = "true") -> None:
+    """Until the page shows frames of an ``n``-particle scene (for which the JavaScript
+    condition ``also`` holds) past step 0 and more arrive."""
     opts = {"timeout": timeout_s * 1000, "polling": 250}
     page.wait_for_function(
-        f"window.__fosssim && window.__fosssim.positions().length === {2 * n}"
-        " && window.__fosssim.step > 0", **opts)
+        f"window.__fosssim && window.__fosssim.ready && window.__fosssim.positions().length === {2 * n}"
+        f" && window.__fosssim.step > 0 && ({also})", **opts)
     start = page.evaluate("window.__fosssim.framesReceived")
     page.wait_for_function(f"window.__fosssim.framesReceived > {start + 10}", **opts)
 
@@ -96,6 +101,17 @@ def socket_rate(url: str, scene: Any, fps: float, seconds: float) -> float:
             if isinstance(ws.recv(timeout=30), bytes):
                 frames += 1
         return frames / (time.perf_counter() - t0)
+
+
+def boxed(scene: Any) -> Any:
+    """``scene`` between four halfplanes just outside its particles, with particle 0's path."""
+    xs = [p.px for p in scene.particles]
+    ys = [p.py for p in scene.particles]
+    pad = 0.25 * (max(xs) - min(xs))
+    walls = [Halfplane(px=min(xs) - pad, py=0, nx=1, ny=0), Halfplane(px=max(xs) + pad, py=0, nx=-1, ny=0),
+             Halfplane(px=0, py=min(ys) - 4 * pad, nx=0, ny=1), Halfplane(px=0, py=max(ys) + pad, nx=0, ny=-1)]
+    path = ParticlePath(i=len(scene.particles) - 1, duration=scene.duration, r=0.0, g=0.6, b=0.0)
+    return scene.model_copy(update={"halfplanes": walls, "particlepaths": [path]})
 
 
 def main() -> int:
@@ -129,6 +145,18 @@ def main() -> int:
             wait_playing(page, n)
             load_s = time.perf_counter() - t0
             rows.append((f"cloth {args.grid}x{args.grid}", measure(page, args.seconds)))
+            raster = page.evaluate("window.__fosssim.raster")
+            # The same cloth with every primitive drawn by WebGL (no CPU pixel layer).
+            page.evaluate("window.__fosssim.setRaster('gpu')")
+            page.wait_for_timeout(500)
+            rows.append(("cloth, WebGL only", measure(page, args.seconds)))
+            # The cloth between four walls, a corner's path drawn: all still on the CPU canvas.
+            page.evaluate("window.__fosssim.setRaster('auto')")
+            page.evaluate("t => window.__fosssim.loadScene(JSON.parse(t), true)",
+                          json.dumps(scene_to_dict(boxed(big))))
+            wait_playing(page, n, also="window.__fosssim.scene.halfplanes.length === 4")
+            rows.append(("cloth, walls and a path", measure(page, args.seconds)))
+            boxed_raster = page.evaluate("window.__fosssim.raster")
         finally:
             server.stop()
 
@@ -140,9 +168,16 @@ def main() -> int:
     for name, r in rows:
         print(f"{name:24}" + "".join(
             f"{r[k]:>14.1%}" if k == "over 20 ms" else f"{r[k]:>14.2f}" for k in keys))
-    base, cl = rows[0][1], rows[1][1]
-    print(f"{'ratio cloth / baseline':24}" + "".join(
-        f"{(cl[k] / base[k] if base[k] else float('nan')):>14.2f}" for k in keys))
+    base, cl, gl, bx = rows[0][1], rows[1][1], rows[2][1], rows[3][1]
+    for name, r in (("ratio cloth / baseline", cl), ("ratio WebGL / baseline", gl),
+                    ("ratio walls / baseline", bx)):
+        print(f"{name:24}" + "".join(
+            f"{(r[k] / base[k] if base[k] else float('nan')):>14.2f}" for k in keys))
+    print(f"cloth, walls and a path: whole picture on the CPU canvas: {boxed_raster['cpuCanvas']}")
+    print(f"WebGL: {raster['renderer']} (software: {raster['software']}); the cloth's thin edges "
+          f"{'and' if raster['cpuDiscs'] else 'but not'} small discs drawn on the CPU: "
+          f"{raster['cpuEdges']}/{raster['cpuDiscs']}, whole picture on the CPU canvas: "
+          f"{raster['cpuCanvas']}")
     print(f"cloth load (send, compile, first frames): {load_s:.2f} s")
     print(f"cloth stepping (a step and its frame) in this process: {rate:.1f} steps/s")
     for fps, r in socket_rates.items():

@@ -90,6 +90,14 @@ def test_plots_follow_the_playhead(page: Any, shots: Path) -> None:
     page.wait_for_timeout(300)
     page.locator("#plots").screenshot(path=str(shots / "plots-at-frame-20.png"))
     assert abs(page.evaluate("__fosssim.t") - 0.2) < 1e-9  # frame 20 of dt = 0.01
+    # The playhead line of each chart stands at t = 0.2 on its time axis (0 to the last frame's t).
+    lines = page.evaluate("""() => Array.from(document.querySelectorAll('.uplot .u-over')).map((over) => {
+        const line = over.querySelector('.playhead');
+        return [line.hidden, new DOMMatrix(getComputedStyle(line).transform).m41, over.clientWidth]; })""")
+    t_last = page.evaluate("__fosssim.frames - 1") * 0.01
+    assert len(lines) == 2
+    for hidden, x, width in lines:
+        assert not hidden and abs(x - width * 0.2 / t_last) < 1.5, (x, width, t_last)
 
 
 def test_reconnect_keeps_the_edited_scene_and_autosave_restores_it(page: Any, shots: Path) -> None:

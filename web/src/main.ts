@@ -22,6 +22,7 @@ import { Controls } from "./player/controls";
 import { drawingOf, initialPositions, type Drawing } from "./player/drawing";
 import { Playback } from "./player/playback";
 import { Renderer, type StrainFill } from "./player/renderer";
+import type { RasterMode } from "./player/raster";
 import { strainRange } from "./player/strain";
 import { StrainBar } from "./player/strainbar";
 import { View, fitView } from "./player/view";
@@ -31,6 +32,13 @@ import type { InfoResponse, LoadedMessage, Scene, ScenesResponse, ServerMessage 
 const AUTOSAVE_KEY = "fosssim.autosave";
 const LOAD_DEBOUNCE_MS = 150;
 const FRAME_TIMES_KEPT = 600;
+/**
+ * While playing, the read-out, the timeline and the plots' playhead lines are
+ * written at most this often (ms). Each write costs the page a layout and a
+ * repaint; at every frame of a big scene, in a browser drawing on the CPU, that
+ * is more than drawing the scene. Paused, stepping or scrubbing, they follow at once.
+ */
+const PLAYING_UI_MS = 100;
 
 interface Autosave {
   name: string;
@@ -61,6 +69,8 @@ class App {
   framesReceived = 0;
   readonly frameTimes: number[] = [];
   private lastRaf = 0;
+  /** When the read-out, timeline and plots were last brought up to date (rAF time, ms). */
+  private lastUiUpdate = -Infinity;
   private replacing = false;
   private loadTimer: ReturnType<typeof setTimeout> | null = null;
   private pendingLoad = false;
@@ -72,7 +82,10 @@ class App {
   private fitPending = true;
 
   constructor() {
-    this.renderer = new Renderer(this.canvas);
+    this.renderer = new Renderer(this.canvas, $<HTMLCanvasElement>("#view-cpu"));
+    // ?raster=cpu|gpu forces how thin edges and small discs are drawn (default: auto).
+    const raster = new URLSearchParams(location.search).get("raster");
+    if (raster === "cpu" || raster === "gpu" || raster === "auto") this.renderer.rasterMode = raster;
     this.overlayCtx = this.overlay.getContext("2d")!;
     this.connection = new Connection(wsUrl(location), {
       onOpen: () => this.onOpen(),
@@ -371,8 +384,17 @@ class App {
   }
 
   private async exportPng(): Promise<void> {
-    this.draw(true);
-    download(await canvasPng(this.canvas), `${this.baseName()}.png`);
+    // The exports read the WebGL canvas: the whole picture must be drawn there.
+    this.renderer.singleCanvas = true;
+    let png: Promise<Blob>;
+    try {
+      this.draw(true);
+      png = canvasPng(this.canvas); // the canvas is read now, in this task
+    } finally {
+      this.renderer.singleCanvas = false;
+      this.draw(true);
+    }
+    download(await png, `${this.baseName()}.png`);
   }
 
   private async exportGif(): Promise<void> {
@@ -380,6 +402,7 @@ class App {
     if (this.store.count === 0) return;
     button.disabled = true;
     const shown = this.playback.index;
+    this.renderer.singleCanvas = true;
     try {
       const blob = await recordGif(this.canvas, this.store.count, (k) => this.drawFrame(k), {
         onProgress: (done, total) => (button.textContent = `GIF ${Math.round((100 * done) / total)}%`),
@@ -388,6 +411,7 @@ class App {
     } finally {
       button.textContent = "GIF";
       button.disabled = false;
+      this.renderer.singleCanvas = false;
       this.drawFrame(shown);
     }
   }
@@ -397,6 +421,7 @@ class App {
     if (this.recorder) {
       const blob = await this.recorder.stop();
       this.recorder = null;
+      this.renderer.singleCanvas = false;
       button.textContent = "● WebM";
       button.classList.remove("recording");
       download(blob, `${this.baseName()}.webm`);
@@ -404,6 +429,7 @@ class App {
     }
     try {
       this.recorder = new WebmRecorder(this.canvas);
+      this.renderer.singleCanvas = true;
       button.textContent = "■ Stop recording";
       button.classList.add("recording");
       if (!this.playback.playing) this.playback.play(this.store.count);
@@ -486,15 +512,25 @@ class App {
     } else {
       this.drawFrame(this.playback.index);
     }
-    const ctx = this.overlayCtx;
-    ctx.clearRect(0, 0, this.view.width, this.view.height);
-    this.tools.drawOverlay(ctx, editing || (this.playback.index === 0 && !this.playback.playing));
+    // The overlay canvas is only touched when it shows something or must be cleared:
+    // a canvas written to is painted and composited again, which costs a frame's budget
+    // in a browser without a GPU.
+    const atStart = editing || (this.playback.index === 0 && !this.playback.playing);
+    const shown = this.tools.overlayShown(atStart);
+    if (shown || !this.overlayBlank) {
+      const ctx = this.overlayCtx;
+      ctx.clearRect(0, 0, this.view.width, this.view.height);
+      if (shown) this.tools.drawOverlay(ctx, atStart);
+      this.overlayBlank = !shown;
+    }
     this.overlayClean = this.tools.gesture.kind === "none";
     this.firstDrawn = true;
   }
 
   /** False while the overlay shows a gesture that has just ended (draw once more to clear it). */
   private overlayClean = true;
+  /** Whether the overlay canvas is clear now. */
+  private overlayBlank = true;
 
   /** The Drawing whose arrays are on the GPU now. */
   private uploaded: Drawing | null = null;
@@ -512,9 +548,12 @@ class App {
       this.fit();
     }
     this.draw();
-    this.controls.update();
-    this.strainBar.update(this.hasTriangles() && !this.editing(), this.strainRange());
-    this.plots.update(now, this.playback.index);
+    if (!this.playback.playing || now - this.lastUiUpdate >= PLAYING_UI_MS || now < this.lastUiUpdate) {
+      this.lastUiUpdate = now;
+      this.controls.update();
+      this.strainBar.update(this.hasTriangles() && !this.editing(), this.strainRange());
+      this.plots.update(now, this.playback.index);
+    }
     requestAnimationFrame(this.loop);
   };
 
@@ -550,6 +589,15 @@ class App {
         return (performance.now() - t0) / repeats;
       },
       get connected() { return app.connection.open; },
+      /** How thin edges and small discs are drawn: the mode (settable), the GL renderer, and what the last frame did. */
+      get raster() {
+        const r = app.renderer;
+        return { mode: r.rasterMode, renderer: r.rendererName, software: r.software, cpuEdges: r.lastCpu.edges, cpuDiscs: r.lastCpu.discs, cpuCanvas: r.lastCpu.whole };
+      },
+      setRaster: (mode: RasterMode) => {
+        app.renderer.rasterMode = mode;
+        app.draw(true);
+      },
       /** The strain colour map's range (R of [-R, R]) and whether triangles are filled now. */
       get strainRange() { return app.strainRange(); },
       get strainShown() { return app.strainBar.shown((app.drawing?.triangles.length ?? 0) > 0) && !app.editing(); },

@@ -161,11 +161,21 @@ export class CanvasTools {
   }
 
   /**
-   * Draw the initial velocities (when the scene's own state is shown and it is
-   * small enough to read) and the gesture in progress on the 2D overlay.
+   * Whether drawOverlay draws anything: velocity arrows at the start, or a
+   * spring or velocity being dragged.
    */
+  overlayShown(atStart: boolean): boolean {
+    return this.velocitiesShown(atStart) || this.gesture.kind === "aim";
+  }
+
+  /** The initial velocities are drawn when the scene's own state is shown and it is small enough to read. */
+  private velocitiesShown(atStart: boolean): boolean {
+    return atStart && this.editor.scene.particles.length <= 500;
+  }
+
+  /** Draw the initial velocities (see velocitiesShown) and the gesture in progress on the 2D overlay. */
   drawOverlay(ctx: CanvasRenderingContext2D, atStart: boolean): void {
-    if (atStart && this.editor.scene.particles.length <= 500) this.drawVelocities(ctx);
+    if (this.velocitiesShown(atStart)) this.drawVelocities(ctx);
     const g = this.gesture;
     if (g.kind !== "aim") return;
     const p = this.editor.scene.particles[g.particle];

@@ -8,9 +8,16 @@
  * buffer. Discs and capsules that are only a few pixels wide on screen are
  * drawn as point sprites and 1-pixel lines from that buffer instead: the same
  * picture with a vertex per particle and two per edge, which a software
- * rasteriser draws several times faster. No per-particle or per-edge work
- * happens on the CPU. Constant strain triangles, when shown, are filled under
- * the edges and particles in the colour of their strain (three vertices each,
+ * rasteriser draws several times faster. When WebGL itself runs on the CPU
+ * (no GPU) and there are thousands of those, they are drawn into a pixel
+ * layer by `raster.ts` instead: the same picture at a fraction of the cost.
+ * When that layer can hold the whole picture (background, halfplanes and
+ * paths are drawn there too; only strain colours need WebGL), it is put on a
+ * 2D canvas laid over this one and WebGL draws nothing; otherwise it is
+ * uploaded as one texture and drawn over the WebGL edges, under the WebGL
+ * discs. Otherwise no per-particle or per-edge work happens on the CPU.
+ * Constant strain triangles, when shown, are filled under the edges and
+ * particles in the colour of their strain (three vertices each,
  * built on the CPU: a few floats per triangle).
  */
 
@@ -21,7 +28,8 @@ export interface StrainFill {
 }
 
 import type { Drawing, RGB } from "./drawing";
-import { CAPSULE_FS, CAPSULE_VS, DISC_FS, DISC_VS, FLAT_FS, FLAT_VS, POINT_FS, POINT_VS, TRI_FS, TRI_VS } from "./shaders";
+import { chooseRaster, isSoftwareRenderer, packColors, PixelLayer, stripEdges, type PixelTransform, type RasterMode } from "./raster";
+import { CAPSULE_FS, CAPSULE_VS, DISC_FS, DISC_VS, FLAT_FS, FLAT_VS, LAYER_FS, LAYER_VS, POINT_FS, POINT_VS, TRI_FS, TRI_VS } from "./shaders";
 import { triangleColors } from "./strain";
 import type { View } from "./view";
 
@@ -31,7 +39,13 @@ const MIN_RADIUS_PX = 0.75;
 const LINE_RADIUS_PX = 0.75;
 /** Discs up to this diameter on screen (device pixels) are drawn as point sprites. */
 const POINT_DIAMETER_PX = 48;
+/** Discs up to this diameter on screen (device pixels) may be drawn by the CPU pixel layer. */
+const CPU_DISC_DIAMETER_PX = 16;
 const TEX_WIDTH = 2048;
+/** A halfplane's solid side is tinted with its colour at this opacity... */
+const HALFPLANE_TINT = 0.18;
+/** ...and its boundary is a line this wide (CSS pixels) on that side. */
+const HALFPLANE_LINE_PX = 1.5;
 
 function compile(gl: WebGL2RenderingContext, vs: string, fs: string): WebGLProgram {
   const program = gl.createProgram()!;
@@ -115,8 +129,40 @@ export class Renderer {
   private staging = new Float32Array(0);
   private texHeight = 0;
   private drawing: Drawing | null = null;
+  /** How thin edges and small discs are drawn: "auto" picks the CPU layer on a software WebGL. */
+  rasterMode: RasterMode = "auto";
+  /** The WebGL renderer's name (as the browser reports it) and whether it is a software rasteriser. */
+  readonly rendererName: string;
+  readonly software: boolean;
+  /** Whether the last frame drew its thin edges / small discs on the CPU. */
+  lastCpu = { edges: false, discs: false, whole: false };
+  private readonly layer = new PixelLayer();
+  private readonly layerProgram: WebGLProgram;
+  private readonly layerTexture: WebGLTexture;
+  private layerTexSize: [number, number] = [0, 0];
+  private readonly layerVao: WebGLVertexArrayObject;
+  private readonly layerSampler: WebGLUniformLocation | null;
+  private packedColors: Uint32Array = new Uint32Array(0);
+  private packedEdgeColors: Uint32Array = new Uint32Array(0);
 
-  constructor(readonly canvas: HTMLCanvasElement) {
+  /**
+   * Draw everything on `canvas` (never on the CPU canvas): for exports, which
+   * read `canvas`.
+   */
+  singleCanvas = false;
+  private readonly cpuCtx: CanvasRenderingContext2D | null;
+  private cpuImage: ImageData | null = null;
+  /** The CPU canvas's background and halfplanes, for the drawing and view key they were drawn for. */
+  private backdrop = new Uint32Array(0);
+  private backdropOf: Drawing | null = null;
+  private backdropKey = "";
+
+  /**
+   * `canvas` takes the WebGL drawing; `cpuCanvas`, when given, lies over it
+   * with the same size and is shown only while the whole picture is drawn on
+   * the CPU (see the module's comment).
+   */
+  constructor(readonly canvas: HTMLCanvasElement, readonly cpuCanvas: HTMLCanvasElement | null = null) {
     const gl = canvas.getContext("webgl2", { antialias: false, alpha: false, preserveDrawingBuffer: false });
     if (!gl) throw new Error("this browser has no WebGL2; the player needs it");
     this.gl = gl;
@@ -184,12 +230,17 @@ export class Renderer {
     gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, this.buffers.lineIndices);
     gl.bindVertexArray(null);
 
-    this.texture = gl.createTexture()!;
-    gl.bindTexture(gl.TEXTURE_2D, this.texture);
-    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
-    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
-    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
-    gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+    this.texture = nearestTexture(gl);
+    this.layerTexture = nearestTexture(gl);
+    this.layerProgram = compile(gl, LAYER_VS, LAYER_FS);
+    this.layerVao = gl.createVertexArray()!;
+    this.layerSampler = gl.getUniformLocation(this.layerProgram, "layer");
+
+    const info = gl.getExtension("WEBGL_debug_renderer_info");
+    this.rendererName = String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+    this.software = isSoftwareRenderer(this.rendererName);
+    this.cpuCtx = cpuCanvas?.getContext("2d", { alpha: false }) ?? null;
+    if (cpuCanvas) cpuCanvas.hidden = true;
   }
 
   private attribute(location: number, buffer: WebGLBuffer, size: number, divisor: number): void {
@@ -217,6 +268,8 @@ export class Renderer {
     gl.bindVertexArray(this.lineVao);
     gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, drawing.edges, gl.STATIC_DRAW);
     gl.bindVertexArray(null);
+    this.packedColors = packColors(drawing.colors, drawing.n);
+    this.packedEdgeColors = packColors(drawing.edgeColors, drawing.edges.length / 2);
     this.maxRadius = drawing.radii.reduce((a, b) => Math.max(a, b), 0);
     this.maxEdgeRadius = drawing.edgeRadii.reduce((a, b) => Math.max(a, b), 0);
     // Lines are drawn in one colour: only when every edge has the same.
@@ -236,9 +289,11 @@ export class Renderer {
   resize(cssWidth: number, cssHeight: number, dpr: number): void {
     const w = Math.max(1, Math.round(cssWidth * dpr));
     const h = Math.max(1, Math.round(cssHeight * dpr));
-    if (this.canvas.width !== w || this.canvas.height !== h) {
-      this.canvas.width = w;
-      this.canvas.height = h;
+    for (const c of [this.canvas, this.cpuCanvas]) {
+      if (c && (c.width !== w || c.height !== h)) {
+        c.width = w;
+        c.height = h;
+      }
     }
   }
 
@@ -250,18 +305,28 @@ export class Renderer {
   draw(positions: Float32Array, view: View, paths: Float32Array[], fill: StrainFill | null = null): void {
     const gl = this.gl;
     const d = this.drawing;
-    gl.viewport(0, 0, this.canvas.width, this.canvas.height);
     const bg = d ? d.background : [1, 1, 1];
+    const plan = d ? this.plan(d, view) : null;
+    const shown = fill !== null && d !== null && d.triangles.length > 0;
+    const whole = plan !== null && d !== null && plan.cpuDiscs && (plan.edgeCount === 0 || plan.cpuEdges) &&
+      !shown && this.cpuCtx !== null && !this.singleCanvas;
+    this.lastCpu = { edges: plan?.cpuEdges ?? false, discs: plan?.cpuDiscs ?? false, whole };
+    if (this.cpuCanvas && this.cpuCanvas.hidden === whole) this.cpuCanvas.hidden = !whole;
+    if (whole) {
+      this.drawCpuCanvas(d, positions, view, paths, plan.cpuEdges);
+      return;
+    }
+    gl.viewport(0, 0, this.canvas.width, this.canvas.height);
     gl.clearColor(bg[0]!, bg[1]!, bg[2]!, 1);
     gl.clear(gl.COLOR_BUFFER_BIT);
-    if (!d) return;
+    if (!d || !plan) return;
     gl.enable(gl.BLEND);
     gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA);
     const toClip = view.clipMatrix();
     const minRadius = MIN_RADIUS_PX / view.scale;
 
     this.drawHalfplanes(d, view, toClip);
-    if (fill && d.triangles.length > 0) this.drawTriangles(d, positions, fill, toClip);
+    if (shown) this.drawTriangles(d, positions, fill, toClip);
     paths.forEach((points, k) => {
       const color = d.paths[k]?.color ?? [0, 0, 0];
       this.drawFlat(points, gl.LINE_STRIP, toClip, [...color, 1] as [number, number, number, number]);
@@ -272,23 +337,27 @@ export class Renderer {
     const xy = positions.subarray(0, Math.min(positions.length, 2 * n));
     const scale = view.scale;
     const dpr = this.canvas.width / Math.max(1, view.width);
-    const asLines = this.oneEdgeColor && this.maxEdgeRadius * scale <= LINE_RADIUS_PX;
-    const asPoints = 2 * Math.max(this.maxRadius, minRadius) * scale * dpr + 1 <= this.maxPointSize;
-    if (asLines || asPoints) {
+    const { thinEdges, asPoints, edgeCount, cpuEdges, cpuDiscs } = plan;
+    // Lines are drawn by GL in one colour only (per-edge colours need capsules or the CPU layer).
+    const asLines = !cpuEdges && thinEdges && this.oneEdgeColor;
+    const glPoints = !cpuDiscs && asPoints;
+    if (asLines || glPoints) {
       gl.bindBuffer(gl.ARRAY_BUFFER, this.buffers.positions);
       gl.bufferSubData(gl.ARRAY_BUFFER, 0, xy);
     }
     const width = Math.max(1, Math.min(TEX_WIDTH, n));
-    if (!asLines || !asPoints) {
+    const glCapsules = edgeCount > 0 && !cpuEdges && !asLines;
+    const glDiscs = !cpuDiscs && !asPoints;
+    if (glCapsules || glDiscs) {
       this.staging.set(xy);
       gl.activeTexture(gl.TEXTURE0);
       gl.bindTexture(gl.TEXTURE_2D, this.texture);
       gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, width, this.texHeight, gl.RG, gl.FLOAT, this.staging);
     }
 
-    const edgeCount = d.edges.length / 2;
+    // Edges under particles: GL edges, then the CPU layer (edges and/or discs), then GL discs.
     if (edgeCount > 0 && asLines) {
-      // Thin edges: lines in the first edge's colour (per-edge colours need capsules).
+      // Thin edges: lines in the first edge's colour.
       const c = d.edgeColors;
       gl.useProgram(this.line);
       gl.uniformMatrix3fv(this.u.line.toClip, false, toClip);
@@ -297,26 +366,132 @@ export class Renderer {
       gl.disable(gl.BLEND); // opaque lines: blending would only cost time
       gl.drawElements(gl.LINES, 2 * edgeCount, gl.UNSIGNED_INT, 0);
       gl.enable(gl.BLEND);
-    } else if (edgeCount > 0) {
+    } else if (glCapsules) {
       gl.useProgram(this.capsule);
       this.setCommon(this.u.capsule, toClip, minRadius, width);
       gl.bindVertexArray(this.capsuleVao);
       gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, edgeCount);
     }
-    if (asPoints) {
+    if (cpuEdges || cpuDiscs) this.drawLayer(d, xy, view, cpuEdges, cpuDiscs);
+    if (glPoints) {
       gl.useProgram(this.point);
       gl.uniformMatrix3fv(this.u.point.toClip, false, toClip);
       gl.uniform1f(this.u.point.minRadius, minRadius);
       gl.uniform1f(this.u.point.pixelsPerUnit, scale * dpr);
       gl.bindVertexArray(this.pointVao);
       gl.drawArrays(gl.POINTS, 0, n);
-    } else {
+    } else if (glDiscs) {
       gl.useProgram(this.disc);
       this.setCommon(this.u.disc, toClip, minRadius, width);
       gl.bindVertexArray(this.discVao);
       gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, n);
     }
     gl.bindVertexArray(null);
+  }
+
+  /** How this frame's edges and discs are drawn: by WebGL (as what) or on the CPU. */
+  private plan(d: Drawing, view: View): DrawPlan {
+    const scale = view.scale;
+    const dpr = this.canvas.width / Math.max(1, view.width);
+    const thinEdges = this.maxEdgeRadius * scale <= LINE_RADIUS_PX;
+    const discPx = 2 * Math.max(this.maxRadius, MIN_RADIUS_PX / scale) * scale * dpr;
+    const edgeCount = d.edges.length / 2;
+    const cpu = chooseRaster(this.rasterMode, this.software,
+      (thinEdges ? edgeCount : 0) + (discPx <= CPU_DISC_DIAMETER_PX ? d.n : 0));
+    return {
+      thinEdges, edgeCount,
+      asPoints: discPx + 1 <= this.maxPointSize,
+      cpuEdges: cpu && thinEdges && edgeCount > 0,
+      cpuDiscs: cpu && d.n > 0 && discPx <= CPU_DISC_DIAMETER_PX,
+    };
+  }
+
+  /**
+   * The whole picture drawn on the CPU and put on the CPU canvas: background
+   * and halfplanes (kept from the last frame while the view stays), paths,
+   * thin edges, small discs.
+   */
+  private drawCpuCanvas(d: Drawing, positions: Float32Array, view: View, paths: Float32Array[], edges: boolean): void {
+    const layer = this.layer;
+    const tf = this.layerTransform(view);
+    const dpr = this.canvas.width / Math.max(1, view.width);
+    this.resizeLayer();
+    const key = `${tf.ox}|${tf.oy}|${tf.s}|${layer.width}|${layer.height}|${dpr}`;
+    if (this.backdropOf !== d || this.backdropKey !== key) {
+      layer.clear(packColors(Float32Array.from(d.background), 1)[0]!);
+      for (const h of d.halfplanes) {
+        layer.halfplane(h.px, h.py, h.nx, h.ny, packColors(Float32Array.from(h.color), 1)[0]!, HALFPLANE_TINT, HALFPLANE_LINE_PX * dpr, tf);
+      }
+      this.backdrop = layer.pixels.slice();
+      this.backdropOf = d;
+      this.backdropKey = key;
+    } else {
+      layer.pixels.set(this.backdrop);
+    }
+    paths.forEach((points, k) => {
+      const count = points.length >> 1;
+      layer.lines(points, stripEdges(count), new Uint32Array(Math.max(0, count - 1)).fill(packColors(Float32Array.from(d.paths[k]?.color ?? [0, 0, 0]), 1)[0]!), tf);
+    });
+    const xy = positions.subarray(0, Math.min(positions.length, 2 * d.n));
+    if (edges) layer.lines(xy, d.edges, this.packedEdgeColors, tf);
+    layer.discs(xy, d.radii, this.packedColors, MIN_RADIUS_PX * dpr, tf);
+    if (!this.cpuImage || this.cpuImage.width !== layer.width || this.cpuImage.height !== layer.height) {
+      // The layer's pixels are opaque here, so premultiplied and straight RGBA are the same bytes.
+      this.cpuImage = new ImageData(new Uint8ClampedArray(layer.bytes.buffer), layer.width, layer.height);
+    }
+    this.cpuCtx!.putImageData(this.cpuImage, 0, 0);
+  }
+
+  /** Scene to device pixels of the layer, for `view`. */
+  private layerTransform(view: View): PixelTransform {
+    const w = this.canvas.width;
+    const h = this.canvas.height;
+    const s = view.scale * (w / Math.max(1, view.width));
+    return { ox: w / 2 - view.cx * s, oy: h / 2 + view.cy * s, s };
+  }
+
+  /** The pixel layer at the canvas's size (a new size drops what was made of the old memory). */
+  private resizeLayer(): void {
+    const w = this.canvas.width;
+    const h = this.canvas.height;
+    if (this.layer.width === w && this.layer.height === h) return;
+    this.layer.resize(w, h);
+    this.cpuImage = null;
+    this.backdropOf = null;
+  }
+
+  /** The pixel layer cleared to transparent with thin edges and/or small discs drawn into it. */
+  private fillLayer(d: Drawing, xy: Float32Array, view: View, edges: boolean, discs: boolean): PixelLayer {
+    const layer = this.layer;
+    const tf = this.layerTransform(view);
+    this.resizeLayer();
+    layer.clear(0);
+    if (edges) layer.lines(xy, d.edges, this.packedEdgeColors, tf);
+    if (discs) layer.discs(xy, d.radii, this.packedColors, MIN_RADIUS_PX * (this.canvas.width / Math.max(1, view.width)), tf);
+    return layer;
+  }
+
+  /** Thin edges and/or small discs drawn on the CPU into the pixel layer, laid over the canvas. */
+  private drawLayer(d: Drawing, xy: Float32Array, view: View, edges: boolean, discs: boolean): void {
+    const gl = this.gl;
+    const layer = this.fillLayer(d, xy, view, edges, discs);
+    const w = layer.width;
+    const h = layer.height;
+    gl.activeTexture(gl.TEXTURE1);
+    gl.bindTexture(gl.TEXTURE_2D, this.layerTexture);
+    if (this.layerTexSize[0] !== w || this.layerTexSize[1] !== h) {
+      gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA8, w, h, 0, gl.RGBA, gl.UNSIGNED_BYTE, layer.bytes);
+      this.layerTexSize = [w, h];
+    } else {
+      gl.texSubImage2D(gl.TEXTURE_2D, 0, 0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, layer.bytes);
+    }
+    gl.useProgram(this.layerProgram);
+    gl.uniform1i(this.layerSampler, 1);
+    gl.bindVertexArray(this.layerVao);
+    gl.blendFunc(gl.ONE, gl.ONE_MINUS_SRC_ALPHA); // the layer is premultiplied
+    gl.drawArrays(gl.TRIANGLE_STRIP, 0, 4);
+    gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA);
+    gl.activeTexture(gl.TEXTURE0);
   }
 
   private drawTriangles(d: Drawing, xy: Float32Array, fill: StrainFill, toClip: Float32Array): void {
@@ -355,9 +530,9 @@ export class Renderer {
     const extent = view.half * 1000 + Math.hypot(view.cx, view.cy);
     for (const h of d.halfplanes) {
       const c: RGB = h.color;
-      this.drawFlat(halfplaneQuad(h.px, h.py, h.nx, h.ny, extent), this.gl.TRIANGLE_STRIP, toClip, [c[0], c[1], c[2], 0.18]);
-      // The boundary line, 1.5 px wide, in the halfplane's colour.
-      const w = 1.5 / view.scale;
+      this.drawFlat(halfplaneQuad(h.px, h.py, h.nx, h.ny, extent), this.gl.TRIANGLE_STRIP, toClip, [c[0], c[1], c[2], HALFPLANE_TINT]);
+      // The boundary line in the halfplane's colour.
+      const w = HALFPLANE_LINE_PX / view.scale;
       this.drawFlat(boundaryStrip(h.px, h.py, h.nx, h.ny, extent, w), this.gl.TRIANGLE_STRIP, toClip, [c[0], c[1], c[2], 1]);
     }
   }
@@ -374,6 +549,29 @@ export class Renderer {
     gl.drawArrays(mode, 0, points.length / 2);
     gl.bindVertexArray(null);
   }
+}
+
+/** How one frame's edges and discs are drawn. */
+interface DrawPlan {
+  /** Edges are at most a line's width on screen. */
+  thinEdges: boolean;
+  edgeCount: number;
+  /** WebGL would draw the discs as point sprites. */
+  asPoints: boolean;
+  /** Thin edges / small discs are drawn on the CPU. */
+  cpuEdges: boolean;
+  cpuDiscs: boolean;
+}
+
+/** A texture sampled at texel centres (no filtering, no wrapping). */
+function nearestTexture(gl: WebGL2RenderingContext): WebGLTexture {
+  const texture = gl.createTexture()!;
+  gl.bindTexture(gl.TEXTURE_2D, texture);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+  return texture;
 }
 
 /** A thin strip of width `w` along the halfplane's boundary line, on its solid side. */

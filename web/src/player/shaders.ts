@@ -152,3 +152,22 @@ void main() {
   outColor = vec4(vColor, alpha);
 }`;
 
+
+/**
+ * The CPU-drawn pixel layer (premultiplied RGBA, row 0 at the top) over the
+ * whole canvas: one triangle strip, no vertex buffer.
+ */
+export const LAYER_VS = `#version 300 es
+out vec2 uv;
+void main() {
+  vec2 c = vec2(float(gl_VertexID & 1), float(gl_VertexID >> 1));
+  uv = vec2(c.x, 1.0 - c.y);   // the layer's first row is the canvas's top
+  gl_Position = vec4(c * 2.0 - 1.0, 0.0, 1.0);
+}`;
+
+export const LAYER_FS = `#version 300 es
+precision mediump float;
+uniform sampler2D layer;
+in vec2 uv;
+out vec4 outColor;
+void main() { outColor = texture(layer, uv); }`;

@@ -1,7 +1,8 @@
 /**
  * Energy and momentum against time, beside the player, with a line at the
  * playhead. Both charts read the frame store's columns (no copies) and are
- * redrawn a few times a second, not at every frame.
+ * redrawn a few times a second, not at every frame; the playhead line moves
+ * without redrawing them.
  */
 
 import uPlot from "uplot";
@@ -11,26 +12,27 @@ import type { FrameStore } from "../frames";
 /** Seconds between data refreshes while frames arrive. */
 const REFRESH_MS = 200;
 
-function playheadPlugin(getT: () => number | null): uPlot.Plugin {
-  return {
-    hooks: {
-      draw: (u: uPlot) => {
-        const t = getT();
-        if (t === null) return;
-        const x = u.valToPos(t, "x", true);
-        if (!Number.isFinite(x)) return;
-        const ctx = u.ctx;
-        ctx.save();
-        ctx.strokeStyle = "#d35400";
-        ctx.lineWidth = 1.5 * devicePixelRatio;
-        ctx.beginPath();
-        ctx.moveTo(x, u.bbox.top);
-        ctx.lineTo(x, u.bbox.top + u.bbox.height);
-        ctx.stroke();
-        ctx.restore();
-      },
-    },
-  };
+/**
+ * The playhead: a line element over the chart's plotting area, moved by a CSS
+ * transform. Moving it repaints nothing: redrawing a chart (all its points) at
+ * every frame while playing would cost more than the rest of the page in a
+ * browser without a GPU.
+ */
+class PlayheadLine {
+  readonly el = document.createElement("div");
+
+  constructor(private readonly plot: uPlot) {
+    this.el.className = "playhead";
+    plot.over.appendChild(this.el);
+  }
+
+  /** Put the line at time `t` (seconds), or hide it. */
+  place(t: number | null): void {
+    const x = t === null ? NaN : this.plot.valToPos(t, "x");
+    const shown = Number.isFinite(x) && x >= -1 && x <= this.plot.over.clientWidth + 1;
+    this.el.hidden = !shown;
+    if (shown) this.el.style.transform = `translateX(${x}px)`;
+  }
 }
 
 export class Plots {
@@ -39,13 +41,15 @@ export class Plots {
   private lastRefresh = 0;
   private lastCount = -1;
   private playheadT: number | null = null;
+  private readonly lines: PlayheadLine[];
 
   constructor(
     energyEl: HTMLElement,
     momentumEl: HTMLElement,
     private readonly store: FrameStore,
   ) {
-    const plugin = playheadPlugin(() => this.playheadT);
+    // After each redraw (new data, a resize) the scale may have changed: put the line again.
+    const plugin: uPlot.Plugin = { hooks: { draw: () => this.placeLines() } };
     const common = (title: string, series: uPlot.Series[]): uPlot.Options => ({
       title,
       width: 300,
@@ -75,6 +79,12 @@ export class Plots {
       [[], [], []],
       momentumEl,
     );
+    this.lines = [new PlayheadLine(this.energy), new PlayheadLine(this.momentum)];
+  }
+
+  private placeLines(): void {
+    // During construction the hook may run before the lines exist.
+    for (const line of this.lines ?? []) line.place(this.playheadT);
   }
 
   resize(width: number): void {
@@ -95,9 +105,7 @@ export class Plots {
       const x = s.t.view();
       this.energy.setData([x, s.kinetic.view(), s.potential.view(), s.total.view()] as unknown as uPlot.AlignedData);
       this.momentum.setData([x, s.momentumX.view(), s.momentumY.view()] as unknown as uPlot.AlignedData);
-    } else if (moved) {
-      this.energy.redraw(false, false);
-      this.momentum.redraw(false, false);
     }
+    if (moved) this.placeLines();
   }
 }

@@ -1,0 +1,253 @@
+/**
+ * A CPU rasteriser for the dense part of a picture: edges thin enough to be
+ * 1-pixel lines and discs a few pixels across, drawn into an RGBA8 pixel
+ * buffer that the renderer uploads as one texture and lays over its WebGL
+ * drawing.
+ *
+ * Why: a browser without a GPU runs WebGL in a software rasteriser
+ * (SwiftShader, llvmpipe) whose cost per primitive is high: 20,000 lines and
+ * 10,000 point sprites take it 15-35 ms a frame, more than the 16.7 ms of a
+ * 60 Hz display. The same picture written pixel by pixel here costs 2-4 ms:
+ * a cloth's edges and particles cover few pixels, so the work is a few
+ * hundred thousand pixel writes. With a GPU, WebGL is faster and this module
+ * is not used (see `chooseRaster`).
+ *
+ * The picture matches the WebGL path's: lines one pixel wide, sampled like
+ * GL's diamond-exit rule at pixel centres (close enough at this size), and
+ * discs whose coverage is `clamp(r + 1/2 - d, 0, 1)` for a pixel centre at
+ * distance `d` from the disc's centre (the point-sprite shader's formula).
+ *
+ * Pixels are premultiplied RGBA, row 0 at the top; byte order R, G, B, A in
+ * memory, so a pixel read as a little-endian uint32 is `A<<24 | B<<16 | G<<8 | R`.
+ */
+
+/** Device-pixel coordinates of scene point (x, y): `(ox + x * s, oy - y * s)`. */
+export interface PixelTransform {
+  ox: number;
+  oy: number;
+  /** Device pixels per scene unit. */
+  s: number;
+}
+
+/** Opaque packed pixels (premultiplied RGBA8 as a little-endian uint32) of `count` RGB colours in [0, 1]. */
+export function packColors(rgb: Float32Array, count: number): Uint32Array<ArrayBuffer> {
+  const out = new Uint32Array(count);
+  const byte = (v: number) => Math.max(0, Math.min(255, Math.round(v * 255)));
+  for (let k = 0; k < count; k++) {
+    out[k] = ((255 << 24) | (byte(rgb[3 * k + 2]!) << 16) | (byte(rgb[3 * k + 1]!) << 8) | byte(rgb[3 * k]!)) >>> 0;
+  }
+  return out;
+}
+
+/**
+ * Clip the segment from (x0, y0) to (x1, y1) to the box [0, w) x [0, h)
+ * (Liang-Barsky): the parameter range [t0, t1] inside, or null when none is.
+ */
+export function clipSegment(x0: number, y0: number, x1: number, y1: number, w: number, h: number): [number, number] | null {
+  let t0 = 0;
+  let t1 = 1;
+  const dx = x1 - x0;
+  const dy = y1 - y0;
+  // Each pair: p * t <= q keeps the point inside one of the four sides.
+  const sides: [number, number][] = [[-dx, x0], [dx, w - x0], [-dy, y0], [dy, h - y0]];
+  for (const [p, q] of sides) {
+    if (p === 0) {
+      if (q < 0) return null;
+      continue;
+    }
+    const t = q / p;
+    if (p < 0) {
+      if (t > t1) return null;
+      if (t > t0) t0 = t;
+    } else {
+      if (t < t0) return null;
+      if (t < t1) t1 = t;
+    }
+  }
+  return [t0, t1];
+}
+
+export class PixelLayer {
+  width = 0;
+  height = 0;
+  /** (width * height) premultiplied RGBA8 pixels, row 0 at the top. */
+  pixels = new Uint32Array(0);
+  /** The same memory as bytes, for texture upload. */
+  bytes = new Uint8Array(0);
+
+  resize(width: number, height: number): void {
+    if (width === this.width && height === this.height) return;
+    this.width = width;
+    this.height = height;
+    this.pixels = new Uint32Array(width * height);
+    this.bytes = new Uint8Array(this.pixels.buffer);
+  }
+
+  /** Every pixel `color` (packed; default transparent). */
+  clear(color = 0): void {
+    this.pixels.fill(color);
+  }
+
+  /**
+   * One-pixel lines for the edges: `edges` (2E) particle indices, `xy` (2N)
+   * scene positions, `colors` (E) packed opaque colours.
+   */
+  lines(xy: Float32Array, edges: Uint32Array, colors: Uint32Array, tf: PixelTransform): void {
+    const { width: w, height: h, pixels } = this;
+    const { ox, oy, s } = tf;
+    for (let e = 0, m = edges.length >> 1; e < m; e++) {
+      const a = edges[2 * e]! << 1;
+      const b = edges[2 * e + 1]! << 1;
+      const x0 = ox + xy[a]! * s;
+      const y0 = oy - xy[a + 1]! * s;
+      const x1 = ox + xy[b]! * s;
+      const y1 = oy - xy[b + 1]! * s;
+      // Cheap rejection first: most edges of a large scene are wholly inside or outside.
+      if ((x0 < 0 && x1 < 0) || (y0 < 0 && y1 < 0) || (x0 >= w && x1 >= w) || (y0 >= h && y1 >= h)) continue;
+      if (!(Number.isFinite(x0) && Number.isFinite(y0) && Number.isFinite(x1) && Number.isFinite(y1))) continue;
+      const dx = x1 - x0;
+      const dy = y1 - y0;
+      const clip = clipSegment(x0, y0, x1, y1, w, h);
+      if (!clip) continue;
+      const [t0, t1] = clip;
+      // Step one pixel along the major axis through pixel centres (DDA).
+      const len = Math.max(Math.abs(dx), Math.abs(dy));
+      const steps = Math.max(0, Math.ceil(len * (t1 - t0)));
+      const ix = len > 0 ? dx / len : 0;
+      const iy = len > 0 ? dy / len : 0;
+      let x = x0 + dx * t0;
+      let y = y0 + dy * t0;
+      const c = colors[e]!;
+      for (let k = 0; k <= steps; k++) {
+        const px = Math.floor(x);
+        const py = Math.floor(y);
+        if (px >= 0 && px < w && py >= 0 && py < h) pixels[py * w + px] = c;
+        x += ix;
+        y += iy;
+      }
+    }
+  }
+
+  /**
+   * Anti-aliased discs for the particles, in index order (later over
+   * earlier): `xy` (2N) scene positions, `radii` (N) scene units, at least
+   * `minRadiusPx` device pixels, `colors` (N) packed opaque colours.
+   */
+  discs(xy: Float32Array, radii: Float32Array, colors: Uint32Array, minRadiusPx: number, tf: PixelTransform): void {
+    const { width: w, height: h, pixels } = this;
+    const { ox, oy, s } = tf;
+    for (let i = 0, n = radii.length; i < n; i++) {
+      const cx = ox + xy[2 * i]! * s;
+      const cy = oy - xy[2 * i + 1]! * s;
+      const reach = Math.max(radii[i]! * s, minRadiusPx) + 0.5; // coverage is 0 past r + 1/2
+      const xa = Math.max(0, Math.floor(cx - reach));
+      const xb = Math.min(w - 1, Math.ceil(cx + reach));
+      const ya = Math.max(0, Math.floor(cy - reach));
+      const yb = Math.min(h - 1, Math.ceil(cy + reach));
+      if (xa > xb || ya > yb) continue; // off the picture, or not a finite position
+      const c = colors[i]!;
+      const cr = c & 255;
+      const cg = (c >>> 8) & 255;
+      const cb = (c >>> 16) & 255;
+      for (let py = ya; py <= yb; py++) {
+        const ddy = py + 0.5 - cy;
+        const row = py * w;
+        for (let px = xa; px <= xb; px++) {
+          const ddx = px + 0.5 - cx;
+          const a = reach - Math.sqrt(ddx * ddx + ddy * ddy);
+          if (a <= 0) continue;
+          if (a >= 1) {
+            pixels[row + px] = c;
+            continue;
+          }
+          // Premultiplied "over": out = colour * a + dst * (1 - a), alpha included.
+          const d = pixels[row + px]!;
+          const k = 1 - a;
+          const r = (cr * a + (d & 255) * k + 0.5) | 0;
+          const g = (cg * a + ((d >>> 8) & 255) * k + 0.5) | 0;
+          const b = (cb * a + ((d >>> 16) & 255) * k + 0.5) | 0;
+          const al = (255 * a + (d >>> 24) * k + 0.5) | 0;
+          pixels[row + px] = ((al << 24) | (b << 16) | (g << 8) | r) >>> 0;
+        }
+      }
+    }
+  }
+
+  /**
+   * A halfplane, as the WebGL path draws it: the pixels whose centres lie on
+   * the solid side of the line through scene point (px, py) (away from the
+   * normal (nx, ny)) tinted with `color` at opacity `alpha`, and those within
+   * `stripPx` of the line on that side in the opaque colour.
+   */
+  halfplane(px: number, py: number, nx: number, ny: number, color: number, alpha: number, stripPx: number, tf: PixelTransform): void {
+    const { width: w, height: h, pixels } = this;
+    const len = Math.hypot(nx, ny) || 1;
+    // The unit normal in pixel coordinates (y down), and the line's point there.
+    const ux = nx / len;
+    const uy = -ny / len;
+    const lx = tf.ox + px * tf.s;
+    const ly = tf.oy - py * tf.s;
+    if (!(Number.isFinite(lx) && Number.isFinite(ly))) return;
+    const cr = color & 255;
+    const cg = (color >>> 8) & 255;
+    const cb = (color >>> 16) & 255;
+    const k = 1 - alpha;
+    for (let y = 0; y < h; y++) {
+      // Signed distance of pixel (x, y)'s centre from the line: d = ux * (x + 1/2) + c.
+      const c = uy * (y + 0.5 - ly) - ux * lx;
+      let xa = 0;
+      let xb = w;
+      // Only the solid run of the row (d < 0) is visited.
+      if (ux > 0) xb = Math.max(0, Math.min(w, Math.ceil(-c / ux - 0.5) + 1));
+      else if (ux < 0) xa = Math.max(0, Math.min(w, Math.floor(-c / ux - 0.5)));
+      else if (c >= 0) continue;
+      const row = y * w;
+      for (let x = xa; x < xb; x++) {
+        const d = ux * (x + 0.5) + c;
+        if (d >= 0) continue;
+        if (d > -stripPx) {
+          pixels[row + x] = color;
+          continue;
+        }
+        const p = pixels[row + x]!;
+        const r = (cr * alpha + (p & 255) * k + 0.5) | 0;
+        const g = (cg * alpha + ((p >>> 8) & 255) * k + 0.5) | 0;
+        const b = (cb * alpha + ((p >>> 16) & 255) * k + 0.5) | 0;
+        const a = (255 * alpha + (p >>> 24) * k + 0.5) | 0;
+        pixels[row + x] = ((a << 24) | (b << 16) | (g << 8) | r) >>> 0;
+      }
+    }
+  }
+}
+
+/** Edges (2(K-1) indices) joining K points in order: a line strip as `lines` takes it. */
+export function stripEdges(points: number): Uint32Array {
+  const out = new Uint32Array(2 * Math.max(0, points - 1));
+  for (let k = 0; k + 1 < points; k++) {
+    out[2 * k] = k;
+    out[2 * k + 1] = k + 1;
+  }
+  return out;
+}
+
+/** How the renderer draws thin edges and small discs. */
+export type RasterMode = "auto" | "gpu" | "cpu";
+
+/** Whether a WebGL renderer string names a software rasteriser. */
+export function isSoftwareRenderer(name: string): boolean {
+  return /swiftshader|llvmpipe|softpipe|software|basic render driver|lavapipe/i.test(name);
+}
+
+/**
+ * Below this many thin edges plus small discs a software WebGL is quick
+ * enough, and drawing through the pixel layer (a full-canvas texture upload
+ * each frame) would cost more than it saves.
+ */
+export const CPU_RASTER_MIN_PRIMITIVES = 2000;
+
+/** Whether the dense part of a picture is drawn on the CPU. */
+export function chooseRaster(mode: RasterMode, software: boolean, primitives: number): boolean {
+  if (mode === "cpu") return true;
+  if (mode === "gpu") return false;
+  return software && primitives >= CPU_RASTER_MIN_PRIMITIVES;
+}
