@@ -87,7 +87,8 @@ def test_elastic_sheet_demo_shows_strain_colours(page: Any, shots: Path) -> None
     # The toggle turns the fill and the bar off (and on again).
     page.click("#strain-toggle")
     page.wait_for_function("!window.__fosssim.strainShown", timeout=5_000)
-    assert not page.locator("#strain-bar").is_visible()
+    # The bar follows at the next animation frame.
+    page.locator("#strain-bar").wait_for(state="hidden", timeout=5_000)
     page.screenshot(path=str(shots / "elastic-sheet-no-strain.png"))
     page.click("#strain-toggle")
     page.wait_for_function("window.__fosssim.strainShown", timeout=5_000)
