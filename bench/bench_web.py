@@ -1,17 +1,17 @@
-"""Browser benchmark: frame times of the page while a 100x100 cloth plays.
+"""Browser benchmark: frame times of the page while a 101x101 cloth plays.
 
 Starts ``fosssim serve``, opens the page in headless Debian Chromium, and measures
 in the page the intervals between requestAnimationFrame callbacks
 (``window.__fosssim.frameTimes``) and the frames it received from the server,
 first for the two-particle spring demo (the baseline, same process, same
-browser), then for a cloth of 10,000 particles and ~20,000 springs as the page
+browser), then for a cloth of 10,201 particles and 20,200 springs as the page
 draws it (on a software WebGL: on the CPU, see web/src/player/raster.ts), then
 for the same cloth drawn by WebGL alone (``setRaster('gpu')``), then for the cloth
 between four walls (halfplanes) with a particle's path. Also times
 the cloth's stepping in this process and the frames the server sends a plain
 WebSocket client, to set the page's numbers against.
 
-    .venv/bin/python bench/bench_web.py [--seconds 8] [--grid 100] [--dt 0.001]
+    .venv/bin/python bench/bench_web.py [--seconds 8] [--grid 101] [--dt 0.001]
 
 Headless Chromium draws with SwiftShader (WebGL on the CPU) here; a desktop
 browser with a GPU draws faster, so these frame times are an upper bound.
@@ -117,7 +117,7 @@ def boxed(scene: Any) -> Any:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seconds", type=float, default=8.0, help="measuring time per scene")
-    ap.add_argument("--grid", type=int, default=100, help="cloth size (grid x grid particles)")
+    ap.add_argument("--grid", type=int, default=101, help="cloth size (grid x grid particles)")
     ap.add_argument("--dt", type=float, default=0.001, help="cloth time step")
     args = ap.parse_args()
 
