@@ -26,12 +26,16 @@ class PlayheadLine {
     plot.over.appendChild(this.el);
   }
 
-  /** Put the line at time `t` (seconds), or hide it. */
+  /**
+   * Put the line at time `t` (seconds), or hide it (no time). While playing,
+   * the playhead runs up to a few refreshes ahead of the plotted data: the
+   * line then waits at the chart's right end, where the data ends.
+   */
   place(t: number | null): void {
     const x = t === null ? NaN : this.plot.valToPos(t, "x");
-    const shown = Number.isFinite(x) && x >= -1 && x <= this.plot.over.clientWidth + 1;
+    const shown = Number.isFinite(x);
     this.el.hidden = !shown;
-    if (shown) this.el.style.transform = `translateX(${x}px)`;
+    if (shown) this.el.style.transform = `translateX(${Math.max(0, Math.min(this.plot.over.clientWidth, x))}px)`;
   }
 }
 
