@@ -131,6 +131,8 @@ def test_save_into_the_workspace_and_download_every_format(page: Any, server_wor
     page.once("dialog", lambda d: d.accept("my-spring.xml"))
     page.click("#save")
     page.wait_for_function("document.querySelector('#scene-name').textContent === 'my-spring.xml'")
+    # The new file is in the scene picker at once, selected.
+    page.wait_for_function("document.querySelector('#scene-picker').value === 'my-spring.xml'", timeout=5_000)
     saved = load_scene(server_workspace / "my-spring.xml")
     assert saved.particles[0].m == 2 and len(saved.forces) == 1
     # Saving again writes the same file without asking.
@@ -177,3 +179,51 @@ def test_a_halfplane_scene_plays_once_its_collisions_are_set_in_the_builder(page
     assert page.evaluate("window.__fosssim.playing")  # an opened scene plays, and goes on after edits
     page.wait_for_function("window.__fosssim.frames > 20", timeout=20_000)
     page.screenshot(path=str(shots / "halfplane-scene-without-collisions.png"))
+
+
+def test_saving_over_another_file_asks_and_a_bad_field_saves_nothing(page: Any, server_workspace: Path,
+                                                                     shots: Path) -> None:
+    from fosssim.demos import load_demo
+    from fosssim.io import save_scene
+
+    save_scene(load_demo("orbit"), server_workspace / "mine.json")
+    before = (server_workspace / "mine.json").read_bytes()
+    page.wait_for_function(READY + " && window.__fosssim.frames > 10", timeout=30_000)
+    # The spring demo saved as mine.json: asked whether to replace it; "no" keeps the file.
+    answers = iter([("prompt", "mine.json"), ("confirm", False), ("prompt", "mine.json"), ("confirm", True)])
+
+    def reply(dialog: Any) -> None:
+        kind, answer = next(answers)
+        assert dialog.type == kind, (dialog.type, dialog.message)
+        if kind == "confirm":
+            assert "mine.json exists already" in dialog.message
+            dialog.accept() if answer else dialog.dismiss()
+        else:
+            dialog.accept(answer)
+
+    page.on("dialog", reply)
+    page.click("#save")
+    page.wait_for_timeout(500)
+    assert (server_workspace / "mine.json").read_bytes() == before
+    page.click("#save")
+    page.wait_for_function("document.querySelector('#canvas-hint').textContent === 'Saved mine.json.'")
+    assert load_scene(server_workspace / "mine.json") == load_demo("spring")
+    # The picker lists the saved file, selected.
+    page.wait_for_function("document.querySelector('#scene-picker').value === 'mine.json'", timeout=5_000)
+    page.remove_listener("dialog", reply)
+
+    # A bad field: Save and Download refuse, say which field, and write nothing.
+    page.locator('input[data-path="particles.0.m"]').fill("-3")
+    page.locator('input[data-path="particles.1.m"]').fill("5")
+    page.click("#save")
+    problems = page.locator("#problems")
+    problems.wait_for(state="visible", timeout=5_000)
+    page.screenshot(path=str(shots / "save-refused.png"))
+    text = problems.inner_text()
+    assert "Not saved" in text and "particles.0.m" in text and "greater than 0" in text, text
+    assert load_scene(server_workspace / "mine.json") == load_demo("spring")
+    downloads: list[Any] = []
+    page.on("download", downloads.append)
+    page.click("#save-json")
+    page.wait_for_timeout(500)
+    assert downloads == [] and "Not exported" in problems.inner_text()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import os
+import stat
 from pathlib import Path
 from typing import Any
 
@@ -91,10 +92,32 @@ def test_save_writes_the_scene_to_the_workspace(client: TestClient, workspace: P
     assert r.status_code == 200 and r.json() == {"name": f"two.{fmt}"}
     assert load_scene(workspace / f"two.{fmt}") == load_demo("spring")
     assert sorted(os.listdir(workspace)) == [f"two.{fmt}"]  # no temporary file left
-    r = client.put(f"/api/scenes/two.{fmt}", json={"scene": scene_to_dict(load_demo("orbit")),
-                                                   "format": fmt})
+    # An existing file is replaced only when asked to.
+    orbit = scene_to_dict(load_demo("orbit"))
+    r = client.put(f"/api/scenes/two.{fmt}", json={"scene": orbit, "format": fmt})
+    assert r.status_code == 412 and "exists already" in r.json()["problems"][0]["message"]
+    assert load_scene(workspace / f"two.{fmt}") == load_demo("spring")
+    r = client.put(f"/api/scenes/two.{fmt}", json={"scene": orbit, "format": fmt, "overwrite": True})
     assert r.status_code == 200
     assert load_scene(workspace / f"two.{fmt}") == load_demo("orbit")
+    assert sorted(os.listdir(workspace)) == [f"two.{fmt}"]
+
+
+def test_save_keeps_permissions_and_read_only_files(client: TestClient, workspace: Path) -> None:
+    r = client.put("/api/scenes/new.json", json={"scene": spring(), "format": "json"})
+    assert r.status_code == 200
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE((workspace / "new.json").stat().st_mode) == 0o666 & ~umask
+    (workspace / "new.json").chmod(0o640)
+    r = client.put("/api/scenes/new.json", json={"scene": spring(), "format": "json", "overwrite": True})
+    assert r.status_code == 200 and stat.S_IMODE((workspace / "new.json").stat().st_mode) == 0o640
+    (workspace / "new.json").chmod(0o444)
+    before = (workspace / "new.json").read_bytes()
+    r = client.put("/api/scenes/new.json", json={"scene": scene_to_dict(load_demo("orbit")),
+                                                 "format": "json", "overwrite": True})
+    assert r.status_code == 403 and "read-only" in r.json()["problems"][0]["message"]
+    assert (workspace / "new.json").read_bytes() == before
 
 
 def test_save_refuses_a_broken_scene_and_keeps_the_file(client: TestClient,
@@ -119,7 +142,7 @@ def test_save_failing_midway_loses_nothing(client: TestClient, workspace: Path,
 
     monkeypatch.setattr(os, "replace", no_rename)
     r = client.put("/api/scenes/keep.xml", json={"scene": scene_to_dict(load_demo("orbit")),
-                                                 "format": "xml"})
+                                                 "format": "xml", "overwrite": True})
     assert r.status_code == 500 and "No space left" in r.json()["problems"][0]["message"]
     assert (workspace / "keep.xml").read_bytes() == before
     assert os.listdir(workspace) == ["keep.xml"]

@@ -16,7 +16,7 @@ import { problemPath } from "./builder/validate";
 import { Connection, decodeFrame, wsUrl } from "./connection";
 import { $, h } from "./dom";
 import { FrameStore } from "./frames";
-import { ProblemsError, describeProblem, download, exportText, formatOf, parseFile, saveToWorkspace, type Format } from "./io/files";
+import { ProblemsError, SAVE_EXISTS, describeProblem, download, exportText, formatOf, parseFile, saveToWorkspace, type Format } from "./io/files";
 import { WebmRecorder, canvasPng, recordGif } from "./io/media";
 import { Controls } from "./player/controls";
 import { drawingOf, initialPositions, type Drawing } from "./player/drawing";
@@ -124,16 +124,10 @@ class App {
       this.editor.setForceTypes(this.info.forces);
       $("#workspace").textContent = this.info.workspace ? `Workspace: ${this.info.workspace}` : "Built-in gallery";
       ($("#save") as HTMLButtonElement).disabled = !this.info.workspace;
-      const scenes = (await (await fetch("api/scenes")).json()) as ScenesResponse;
-      const picker = $<HTMLSelectElement>("#scene-picker");
-      picker.replaceChildren(
-        h("option", { value: "" }, "— choose a scene —"),
-        ...scenes.scenes.map((s) => h("option", { value: s.name }, `${s.source === "demo" ? "Demo" : "File"}: ${s.title || s.name}`)),
-        h("option", { value: "*new" }, "New empty scene"),
-      );
+      const scenes = await this.refreshPicker(null);
       const first = scenes.scenes[0];
       if (first) {
-        picker.value = first.name;
+        $<HTMLSelectElement>("#scene-picker").value = first.name;
         await this.openNamed(first.name, true);
       } else {
         this.replaceScene(emptyScene(), "untitled", false);
@@ -141,6 +135,19 @@ class App {
     } catch (err) {
       this.showProblems([`Could not reach the server: ${String(err)}`]);
     }
+  }
+
+  /** Fill the scene picker from the server's list (demos, workspace files); select `selected`. */
+  private async refreshPicker(selected: string | null): Promise<ScenesResponse> {
+    const scenes = (await (await fetch("api/scenes")).json()) as ScenesResponse;
+    const picker = $<HTMLSelectElement>("#scene-picker");
+    picker.replaceChildren(
+      h("option", { value: "" }, "— choose a scene —"),
+      ...scenes.scenes.map((s) => h("option", { value: s.name }, `${s.source === "demo" ? "Demo" : "File"}: ${s.title || s.name}`)),
+      h("option", { value: "*new" }, "New empty scene"),
+    );
+    if (selected !== null && scenes.scenes.some((s) => s.name === selected)) picker.value = selected;
+    return scenes;
   }
 
   async openNamed(name: string, play: boolean): Promise<void> {
@@ -360,6 +367,7 @@ class App {
   }
 
   private async exportScene(format: Format): Promise<void> {
+    if (this.refuseInvalid("Not exported")) return;
     try {
       const text = await exportText(this.editor.scene, format);
       download(new Blob([text], { type: format === "xml" ? "application/xml" : "application/json" }), `${this.baseName()}.${format}`);
@@ -369,18 +377,42 @@ class App {
   }
 
   private async save(): Promise<void> {
+    if (this.refuseInvalid("Not saved")) return;
+    // The file the scene came from is saved over without asking; any other name is asked for.
     const isFile = formatOf(this.sceneName) !== null;
     const name = isFile ? this.sceneName : prompt("Save in the workspace as (name.xml or name.json):", `${this.baseName()}.json`);
     if (!name) return;
     const format = formatOf(name) ?? "json";
+    const scene = this.editor.scene;
     try {
-      const saved = await saveToWorkspace(name, this.editor.scene, format);
+      let saved: string;
+      try {
+        saved = await saveToWorkspace(name, scene, format, isFile);
+      } catch (err) {
+        if (!(err instanceof ProblemsError && err.status === SAVE_EXISTS)) throw err;
+        if (!confirm(`${name} exists already in the workspace. Replace it?`)) return;
+        saved = await saveToWorkspace(name, scene, format, true);
+      }
       this.sceneName = saved;
       $("#scene-name").textContent = saved;
       $("#canvas-hint").textContent = `Saved ${saved}.`;
+      await this.refreshPicker(saved);
     } catch (err) {
       this.showProblems(err instanceof ProblemsError ? err.problems.map(describeProblem) : [String(err)], "Not saved");
     }
+  }
+
+  /**
+   * While fields are marked bad the scene in the forms is not the one that
+   * plays, and neither may be what the user means to keep: say so, and do not
+   * save or export. True when refused.
+   */
+  private refuseInvalid(title: string): boolean {
+    if (this.editor.valid) return false;
+    const bad = this.editor.problems();
+    this.showProblems([`${bad.length} field${bad.length === 1 ? " has a problem" : "s have problems"} (marked in the scene builder); fix ${bad.length === 1 ? "it" : "them"} first:`,
+      ...bad.slice(0, 8), ...(bad.length > 8 ? [`... and ${bad.length - 8} more`] : [])], title);
+    return true;
   }
 
   private async exportPng(): Promise<void> {

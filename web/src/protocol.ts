@@ -180,6 +180,8 @@ export interface SaveRequest {
   /** SceneJSON; validated by the server */
   scene: Scene;
   format: "xml" | "json";
+  /** replace a file of that name; without it an existing file is kept and the answer is 412 */
+  overwrite: boolean;
 }
 
 export interface SaveResponse {

@@ -46,6 +46,20 @@ describe("SceneEditor", () => {
     expect(ed.validScene()!.particles[0]!.m).toBe(2);
   });
 
+  it("lists every field marked bad, once, with where and why", () => {
+    const ed = example();
+    expect(ed.problems()).toEqual([]);
+    ed.setField("particles.0.m", "-1");
+    ed.setField("edges.0.j", "0");
+    expect(ed.problems()).toEqual([
+      "particles.0.m: must be greater than 0, got -1",
+      "edges.0.j: an edge needs two different particles, both ends are 0",
+    ]);
+    ed.setField("particles.0.m", "1");
+    ed.setField("edges.0.j", "1");
+    expect(ed.problems()).toEqual([]);
+  });
+
   it("marks a zero dt and an edge index that does not exist", () => {
     const ed = example();
     ed.setField("integrator.dt", "0");

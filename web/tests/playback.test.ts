@@ -59,6 +59,40 @@ describe("Playback", () => {
     expect(pb.index).toBe(2);
   });
 
+  it("replays frames stored further apart than a frame's advance (recorded faster) at a lower speed", () => {
+    // Frames of 10 steps each (recorded at 10x) replayed at 1x: one frame every 10 animation frames.
+    const { pb, sent } = setup();
+    const frames = stored([0, 10, 20, 30, 40]);
+    pb.scrub(0, 5);
+    pb.play(5);
+    const shown: number[] = [];
+    for (let k = 0; k < 25; k++) {
+      pb.tick(frames);
+      shown.push(pb.index);
+    }
+    expect(shown.slice(0, 9)).toEqual(Array(9).fill(0));
+    expect(shown[9]).toBe(1);
+    expect(shown[19]).toBe(2);
+    expect(shown[24]).toBe(2);
+    expect(sent.filter((m) => m.type === "play")).toEqual([]);
+  });
+
+  it("replays at 0.1x a step every ten animation frames", () => {
+    const { pb } = setup();
+    const frames = stored([0, 1, 2, 3]);
+    pb.speed = 0.1;
+    pb.scrub(0, 4);
+    pb.play(4);
+    const shown: number[] = [];
+    for (let k = 0; k < 20; k++) {
+      pb.tick(frames);
+      shown.push(pb.index);
+    }
+    expect(shown[8]).toBe(0);
+    expect(shown[9]).toBe(1);
+    expect(shown[19]).toBe(2);
+  });
+
   it("steps through stored frames, then asks the server for a step", () => {
     const { pb, sent } = setup();
     pb.scrub(0, 2);

@@ -141,7 +141,7 @@ def create_app(workspace: str | Path | None = None, static_dir: str | Path | Non
         w.path(name)  # refuse unsafe names before anything else
         scene = _scene_or_problems(body.scene)
         try:
-            w.save(name, scene)
+            w.save(name, scene, overwrite=body.overwrite)
         except SceneError as exc:
             raise ApiError(500, exc.problems) from None
         return P.SaveResponse(name=name)

@@ -161,6 +161,8 @@ class SaveRequest(_Message):
 
     scene: dict[str, Any] = Field(description="SceneJSON; validated by the server", json_schema_extra={"tsType": "Scene"})
     format: Literal["xml", "json"] = "json"
+    overwrite: bool = Field(False, description="replace a file of that name; without it an "
+                            "existing file is kept and the answer is 412")
 
 
 class SaveResponse(_Message):

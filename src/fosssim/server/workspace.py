@@ -73,12 +73,25 @@ class Workspace:
             raise WorkspaceError(f"no scene '{name}' in the workspace", 404)
         return load_scene(p)
 
-    def save(self, name: str, scene: Scene) -> None:
-        """Write ``scene`` to ``name`` (format by its suffix) via a temporary file and rename."""
+    def save(self, name: str, scene: Scene, *, overwrite: bool = True) -> None:
+        """Write ``scene`` to ``name`` (format by its suffix) via a temporary file and rename.
+
+        An existing file is replaced only with ``overwrite`` (else WorkspaceError, status
+        412) and only when it is writable (else status 403): its permissions are kept.
+        """
         p = self.path(name)
         if not p.parent.is_dir():
             raise WorkspaceError(f"cannot save '{name}': the folder '{p.parent.relative_to(self.root)}' "
                                  "does not exist in the workspace", 404)
+        if p.exists():
+            if not overwrite:
+                raise WorkspaceError(f"'{name}' exists already in the workspace; it was kept "
+                                     "(save again to replace it)", 412)
+            if not p.is_file():
+                raise WorkspaceError(f"cannot save '{name}': it is a folder", 409)
+            # No write bit at all counts as read-only even for root, whom os.access lets write.
+            if not os.access(p, os.W_OK) or p.stat().st_mode & 0o222 == 0:
+                raise WorkspaceError(f"cannot save '{name}': the file is read-only; it was kept", 403)
         try:
             save_scene(scene, p)
         except OSError as exc:

@@ -171,6 +171,14 @@ export class SceneEditor {
     return this.errors.size === 0 && this.crossErrors.size === 0;
   }
 
+  /** "particles.3.m: mass must be > 0" for every field marked bad (not counting the server's). */
+  problems(): string[] {
+    return [
+      ...[...this.errors].map(([path, e]) => `${path}: ${e.message}`),
+      ...[...this.crossErrors].filter(([path]) => !this.errors.has(path)).map(([path, m]) => `${path}: ${m}`),
+    ];
+  }
+
   /** A copy of the scene to simulate, or null while any field is bad. */
   validScene(): Scene | null {
     return this.valid ? structuredClone(this.scene) : null;

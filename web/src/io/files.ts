@@ -4,14 +4,35 @@
  * lives on the server) and gets files to download from /api/export.
  */
 
-import type { Problem, Scene } from "../protocol";
+import type { Problem, SaveRequest, Scene } from "../protocol";
 
 export type Format = "xml" | "json";
 
 export class ProblemsError extends Error {
-  constructor(readonly problems: Problem[]) {
+  /** `status`: the server's HTTP status, when the problems came from it. */
+  constructor(readonly problems: Problem[], readonly status: number | null = null) {
     super(problems.map((p) => describeProblem(p)).join("\n"));
   }
+}
+
+/** A problem that is not about one place in a scene. */
+export function sceneProblem(message: string): Problem {
+  return { kind: "scene", index: null, attribute: null, line: null, message };
+}
+
+/**
+ * Why `name` cannot name a file in the workspace, or null when it can: the
+ * server's rule, checked here first because a browser folds "a/../b" in a URL
+ * before sending it.
+ */
+export function sceneNameProblem(name: string): string | null {
+  if (!name.trim()) return "the name is empty";
+  if (name.startsWith("/") || name.includes("\\")) return `'${name}' is not a scene name: expected a relative path like 'folder/scene.xml'`;
+  if (name.split("/").some((part) => part === "" || part.startsWith("."))) {
+    return `'${name}' is not a scene name: no empty, '.', '..' or hidden parts are allowed`;
+  }
+  if (!formatOf(name)) return `'${name}' is not a scene name: it must end in .xml or .json`;
+  return null;
 }
 
 /** "line 3, <particle> #1, attribute 'm': mass must be > 0" — where first, then what. */
@@ -33,10 +54,10 @@ export function formatOf(filename: string): Format | null {
 async function problemsOf(response: Response): Promise<ProblemsError> {
   try {
     const body = (await response.json()) as { problems?: Problem[]; detail?: unknown };
-    if (body.problems) return new ProblemsError(body.problems);
-    return new ProblemsError([{ kind: "scene", index: null, attribute: null, line: null, message: `server answered ${response.status}: ${JSON.stringify(body.detail ?? body)}` }]);
+    if (body.problems) return new ProblemsError(body.problems, response.status);
+    return new ProblemsError([sceneProblem(`server answered ${response.status}: ${JSON.stringify(body.detail ?? body)}`)], response.status);
   } catch {
-    return new ProblemsError([{ kind: "scene", index: null, attribute: null, line: null, message: `server answered ${response.status}` }]);
+    return new ProblemsError([sceneProblem(`server answered ${response.status}`)], response.status);
   }
 }
 
@@ -55,8 +76,15 @@ export async function exportText(scene: Scene, format: Format): Promise<string> 
   return response.text();
 }
 
-export async function saveToWorkspace(name: string, scene: Scene, format: Format): Promise<string> {
-  const response = await fetch(`api/scenes/${encodeURIComponent(name)}`, { method: "PUT", headers: { "content-type": "application/json" }, body: JSON.stringify({ scene, format }) });
+/** Status of a save refused because the file exists and `overwrite` was not set. */
+export const SAVE_EXISTS = 412;
+
+/** Save into the workspace as `name`; an existing file is replaced only with `overwrite`. */
+export async function saveToWorkspace(name: string, scene: Scene, format: Format, overwrite: boolean): Promise<string> {
+  const bad = sceneNameProblem(name);
+  if (bad) throw new ProblemsError([sceneProblem(bad)]);
+  const body: SaveRequest = { scene, format, overwrite };
+  const response = await fetch(`api/scenes/${name.split("/").map(encodeURIComponent).join("/")}`, { method: "PUT", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
   if (!response.ok) throw await problemsOf(response);
   return ((await response.json()) as { name: string }).name;
 }

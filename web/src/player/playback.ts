@@ -38,8 +38,14 @@ export class Playback {
   /** What the user asked for. */
   playing = false;
   speed = 1;
-  /** Fractional frames of local replay carried between animation frames. */
-  private carry = 0;
+  /**
+   * Where local replay is, in simulation steps (fractional: 0.1x moves a
+   * tenth of a step a frame); null until replay starts from the shown frame.
+   * Kept apart from the shown frame's step so that frames stored further
+   * apart than one animation frame's advance (recorded at a higher speed)
+   * are still reached.
+   */
+  private replayStep: number | null = null;
 
   constructor(private readonly server: Sender) {}
 
@@ -60,15 +66,12 @@ export class Playback {
     }
     this.index = Math.min(this.index, count - 1);
     if (this.playing) {
-      this.carry += this.speed;
-      const advance = Math.floor(this.carry);
-      this.carry -= advance;
-      if (advance > 0) {
-        const target = frames.stepAt(this.index) + advance;
-        this.index = Math.max(this.index, Math.min(count - 1, frames.indexAtOrBefore(target)));
-      }
+      this.replayStep = (this.replayStep ?? frames.stepAt(this.index)) + this.speed;
+      const shown = frames.indexAtOrBefore(Math.floor(this.replayStep + 1e-9));
+      this.index = Math.max(this.index, Math.min(count - 1, shown));
       if (this.index >= count - 1) {
         this.following = true;
+        this.replayStep = null;
         this.server.send({ type: "play" });
       }
     }
@@ -76,6 +79,7 @@ export class Playback {
 
   play(count: number): void {
     this.playing = true;
+    this.replayStep = null;
     if (count === 0 || this.index >= count - 1) {
       this.following = true;
       this.server.send({ type: "play" });
@@ -96,6 +100,7 @@ export class Playback {
 
   step(count: number): void {
     if (this.playing) this.pause();
+    this.replayStep = null;
     if (count > 0 && this.index < count - 1) {
       this.index++;
       this.following = this.index === count - 1;
@@ -109,12 +114,14 @@ export class Playback {
     this.playing = false;
     this.following = true;
     this.index = 0;
+    this.replayStep = null;
     this.server.send({ type: "reset" });
   }
 
   /** Move the playhead to stored frame `index` (the timeline slider); pauses. */
   scrub(index: number, count: number): void {
     if (this.playing) this.pause();
+    this.replayStep = null;
     this.index = Math.max(0, Math.min(count - 1, index));
     this.following = this.index === count - 1;
   }
@@ -130,7 +137,7 @@ export class Playback {
   loaded(): void {
     this.index = 0;
     this.following = true;
-    this.carry = 0;
+    this.replayStep = null;
     if (this.playing) this.server.send({ type: "play" });
   }
 }
