@@ -187,3 +187,21 @@ def test_scene_colours_capsules_halfplanes_and_paths(page: Any, shots: Path) -> 
     near("halfplane line", [0, 0, 0], tol=40)
     green = np.array([0, 153, 0])
     assert min(np.abs(rgb[f"path {dy}"] - green).max() for dy in (-1, 0, 1)) < 60, [rgb[f"path {dy}"] for dy in (-1, 0, 1)]
+
+
+def test_narrow_windows_keep_the_player_usable(page: Any, shots: Path) -> None:
+    page.wait_for_function(READY, timeout=30_000)
+    for w, h in ((1024, 768), (800, 600), (500, 800)):
+        page.set_viewport_size({"width": w, "height": h})
+        page.wait_for_timeout(400)
+        page.screenshot(path=str(shots / f"narrow-{w}x{h}.png"), full_page=True)
+        stage, timeline, plots, side = page.evaluate("""() => ['#stage', '#timeline', '#plots', '.side']
+            .map((s) => { const r = document.querySelector(s).getBoundingClientRect(); return [r.width, r.height]; })""")
+        assert stage[0] >= min(600, 0.9 * w) and stage[1] >= 200, (w, h, stage)
+        assert timeline[0] >= 200, (w, h, timeline)
+        assert plots[0] >= stage[0] - 4, (w, h, plots)
+        assert side[0] >= 300 and side[1] >= 300, (w, h, side)
+        # The canvas's drawing buffer follows its size on screen.
+        assert page.evaluate("document.querySelector('#view').width === document.querySelector('#stage').clientWidth")
+    # Still playing and drawing at the end.
+    page.wait_for_function("window.__fosssim.playing && window.__fosssim.frames > 30", timeout=10_000)
