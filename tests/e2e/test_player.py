@@ -205,3 +205,21 @@ def test_narrow_windows_keep_the_player_usable(page: Any, shots: Path) -> None:
         assert page.evaluate("document.querySelector('#view').width === document.querySelector('#stage').clientWidth")
     # Still playing and drawing at the end.
     page.wait_for_function("window.__fosssim.playing && window.__fosssim.frames > 30", timeout=10_000)
+
+
+def test_play_at_the_end_of_a_run_plays_it_again(page: Any) -> None:
+    from fosssim.io.json import scene_to_dict
+
+    scene = scene_to_dict(load_demo("spring"))
+    scene["duration"] = 0.5  # 50 steps
+    page.wait_for_function(READY, timeout=30_000)
+    page.evaluate("(s) => window.__fosssim.loadScene(s, true)", scene)
+    page.wait_for_function("window.__fosssim.ready && window.__fosssim.step === 50 && !window.__fosssim.playing",
+                           timeout=30_000)
+    page.click("#play")
+    # Replayed from the first frame, without asking the server for anything...
+    page.wait_for_function("window.__fosssim.playing && window.__fosssim.playhead < 10", timeout=5_000)
+    page.wait_for_function("window.__fosssim.playhead >= 25", timeout=5_000)
+    # ...up to the end, where it stops again.
+    page.wait_for_function("window.__fosssim.step === 50 && !window.__fosssim.playing", timeout=10_000)
+    assert page.evaluate("window.__fosssim.frames") == 51

@@ -104,7 +104,7 @@ class App {
       redraw: () => undefined,
       status: (text) => ($("#canvas-hint").textContent = text),
     });
-    this.controls = new Controls(this.playback, this.store, this.view, { redraw: () => undefined, fit: () => this.fit() }, () => this.editor.scene.duration);
+    this.controls = new Controls(this.playback, this.store, this.view, { redraw: () => undefined, fit: () => this.fit(), finished: () => this.finished() }, () => this.editor.scene.duration);
     this.strainBar = new StrainBar();
     this.plots = new Plots($("#plot-energy"), $("#plot-momentum"), this.store);
     this.editor.onChange((structural) => this.onEdit(structural));
@@ -499,6 +499,12 @@ class App {
     if (!this.drawing || k >= this.store.count) return;
     const paths = this.drawing.paths.map((p) => this.store.trail(k, p.particle, p.points));
     this.renderer.draw(this.store.positions(k), this.view, paths, this.strainFill(k));
+  }
+
+  /** Whether the run has reached the scene's duration: the newest frame is its last step. */
+  private finished(): boolean {
+    const n = this.store.count;
+    return this.loaded !== null && n > 0 && this.store.stepAt(n - 1) >= this.loaded.num_steps;
   }
 
   /** Whether the drawn scene has constant strain triangles. */

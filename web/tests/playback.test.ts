@@ -93,6 +93,25 @@ describe("Playback", () => {
     expect(shown[19]).toBe(2);
   });
 
+  it("plays a finished run again from its first stored frame", () => {
+    const { pb, sent } = setup();
+    const frames = stored([0, 1, 2, 3]);
+    pb.tick(frames); // following: at the newest frame, 3
+    expect(pb.index).toBe(3);
+    pb.play(4, true);
+    expect(pb.index).toBe(0);
+    expect(pb.following).toBe(false);
+    expect(sent).toEqual([]);
+    pb.tick(frames);
+    expect(pb.index).toBe(1);
+    // Not finished (the server has more to compute): play goes on from the newest frame.
+    const other = setup();
+    other.pb.tick(frames);
+    other.pb.play(4, false);
+    expect(other.pb.index).toBe(3);
+    expect(other.sent).toEqual([{ type: "play" }]);
+  });
+
   it("steps through stored frames, then asks the server for a step", () => {
     const { pb, sent } = setup();
     pb.scrub(0, 2);

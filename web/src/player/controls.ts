@@ -11,6 +11,8 @@ import type { View } from "./view";
 export interface ControlsHost {
   redraw(): void;
   fit(): void;
+  /** Whether the run has reached the scene's duration (the server computes no more). */
+  finished(): boolean;
 }
 
 export class Controls {
@@ -27,7 +29,7 @@ export class Controls {
     private readonly host: ControlsHost,
     private readonly duration: () => number,
   ) {
-    this.playButton.addEventListener("click", () => this.playback.toggle(this.store.count));
+    this.playButton.addEventListener("click", () => this.playback.toggle(this.store.count, this.host.finished()));
     $("#step").addEventListener("click", () => this.playback.step(this.store.count));
     $("#reset").addEventListener("click", () => this.playback.reset());
     $("#fit").addEventListener("click", () => this.host.fit());
@@ -64,7 +66,7 @@ export class Controls {
     const count = this.store.count;
     switch (e.key) {
       case " ":
-        this.playback.toggle(count);
+        this.playback.toggle(count, this.host.finished());
         break;
       case "s":
         this.playback.step(count);

@@ -77,9 +77,16 @@ export class Playback {
     }
   }
 
-  play(count: number): void {
+  /** Play; `finished`: the run has reached its duration, so at its end play it again from the start. */
+  play(count: number, finished = false): void {
     this.playing = true;
     this.replayStep = null;
+    if (finished && count > 1 && this.index >= count - 1) {
+      // Nothing is left to compute: replay the stored frames from the first.
+      this.index = 0;
+      this.following = false;
+      return;
+    }
     if (count === 0 || this.index >= count - 1) {
       this.following = true;
       this.server.send({ type: "play" });
@@ -93,9 +100,9 @@ export class Playback {
     this.server.send({ type: "pause" });
   }
 
-  toggle(count: number): void {
+  toggle(count: number, finished = false): void {
     if (this.playing) this.pause();
-    else this.play(count);
+    else this.play(count, finished);
   }
 
   step(count: number): void {
