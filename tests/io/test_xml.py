@@ -104,6 +104,21 @@ def test_every_problem_is_reported_at_once() -> None:
     assert {(p.kind, p.attribute) for p in err.problems} == {("particle", "m"), ("integrator", "dt")}
 
 
+def test_unreadable_values_and_broken_rules_are_reported_together() -> None:
+    # A value that is not a number, a missing element, a negative mass, an edge to nowhere.
+    text = ('<scene>\n<particle m="-1" px="0" py="0" vx="0" vy="0" fixed="0"/>\n'
+            '<particle m="1" px="x" py="0" vx="0" vy="0" fixed="0"/>\n'
+            '<edge i="0" j="3"/>\n<duration time="abc"/>\n</scene>\n')
+    err = error_of(text)
+    got = [(p.kind, p.index, p.attribute, p.line) for p in err.problems]
+    assert sorted(got, key=str) == sorted([
+        ("particle", 1, "px", 3), ("duration", None, "time", 5), ("integrator", None, None, 1),
+        ("particle", 0, "m", 2), ("edge", 0, "j", 4)], key=str), got
+    # The unreadable px (NaN stand-in) and duration are reported once, as unreadable.
+    assert sum(p.kind == "duration" for p in err.problems) == 1
+    assert sum(p.kind == "particle" and p.index == 1 for p in err.problems) == 1
+
+
 @pytest.mark.parametrize("text,words", [
     (GOOD.replace("</scene>", ""), "never closed"),
     (GOOD.replace('<edge i="0" j="1"/>', '<edge i="0" j="1"'), "expected name=\"value\""),

@@ -288,15 +288,14 @@ def parse_scene(text: str, file: str = "<string>", warn: Warn | None = None) -> 
         if what not in seen:
             r.problems.append(Problem(what, None, None, f"the scene has no <{what}> element",
                                       line=root.line, file=file))
-    if r.problems:
-        raise SceneError(r.problems)
     scene = Scene(**data)
     scene.forces = [_read_force(r, e, k, scene) for e, k in forces]
-    if r.problems:
-        raise SceneError(r.problems)
-    problems = check(scene)
-    if problems:
-        raise SceneError([_locate(r, p) for p in problems])
+    # The rules the scene breaks are reported with what could not be read, at once; a rule
+    # about a value that could not be read (it stands in as NaN or -1) would only repeat it.
+    unread = {(p.kind, p.index, p.attribute) for p in r.problems}
+    problems = [_locate(r, p) for p in check(scene) if (p.kind, p.index, p.attribute) not in unread]
+    if r.problems or problems:
+        raise SceneError(r.problems + problems)
     return scene
 
 
