@@ -60,6 +60,25 @@ describe("SceneEditor", () => {
     expect(ed.problems()).toEqual([]);
   });
 
+  it("a new force names different particles, and a rest length starts at their distance", () => {
+    const types: ForceType[] = [...FORCES, { type: "elasticbodyspringforce", description: "", params: [param("i1", "particle"), param("i2", "particle"), param("alpha", "float", "positive"), param("l0", "float", "positive")], has_energy: true, has_hess_x: true, has_hess_v: false }];
+    const ed = new SceneEditor(emptyScene(), types);
+    for (const [x, y] of [[0, 0], [3, 4], [1, 1]]) {
+      const i = ed.addParticle(defaultParticle());
+      ed.setField(`particles.${i}.px`, String(x));
+      ed.setField(`particles.${i}.py`, String(y));
+    }
+    const g = ed.addForce("gravitationalforce");
+    expect([ed.scene.forces[g]!.i, ed.scene.forces[g]!.j]).toEqual([0, 1]);
+    const e = ed.addForce("elasticbodyspringforce");
+    expect(ed.scene.forces[e]).toMatchObject({ i1: 0, i2: 1, l0: 5 });
+    // With one particle there is nothing better than 0 for both.
+    const one = new SceneEditor(emptyScene(), types);
+    one.addParticle(defaultParticle());
+    const k = one.addForce("elasticbodyspringforce");
+    expect(one.scene.forces[k]).toMatchObject({ i1: 0, i2: 0, l0: 0 });
+  });
+
   it("marks a zero dt and an edge index that does not exist", () => {
     const ed = example();
     ed.setField("integrator.dt", "0");

@@ -347,16 +347,27 @@ export class SceneEditor {
   }
 
   /**
-   * Add a force of `type` with its declared defaults; a required parameter
-   * without a value starts at 0 (indices) or is left for the user to fill in.
+   * Add a force of `type` with its declared defaults. A required parameter
+   * without a value starts at 0, except particle indices, which name different
+   * particles in turn (0, 1, 2...: a force between a particle and itself is
+   * refused), and a rest length `l0`, which starts at the distance between the
+   * first two particles named.
    */
   addForce(type: string, values: Record<string, number | boolean> = {}): number {
     const desc = this.forceType(type);
     const force: ForceSpec = { type };
+    const n = this.scene.particles.length;
+    const named: number[] = [];
     for (const p of desc?.params ?? []) {
       if (p.name in values) force[p.name] = values[p.name];
       else if (p.default !== null) force[p.name] = p.default;
+      else if (p.kind === "particle") force[p.name] = Math.min(named.length, Math.max(0, n - 1));
       else force[p.name] = p.kind === "bool" ? false : 0;
+      if (p.kind === "particle") named.push(Number(force[p.name]));
+    }
+    const [a, b] = [this.scene.particles[named[0] ?? -1], this.scene.particles[named[1] ?? -1]];
+    if ("l0" in force && !("l0" in values) && force.l0 === 0 && a && b && named[0] !== named[1]) {
+      force.l0 = Number(Math.hypot(b.px - a.px, b.py - a.py).toPrecision(6));
     }
     for (const [k, v] of Object.entries(values)) if (!(k in force)) force[k] = v;
     this.scene.forces.push(force);
