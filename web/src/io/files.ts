@@ -51,6 +51,15 @@ export function formatOf(filename: string): Format | null {
   return null;
 }
 
+/** fetch, with a network failure said as a problem a user can act on. */
+async function serverFetch(url: string, init: RequestInit): Promise<Response> {
+  try {
+    return await fetch(url, init);
+  } catch {
+    throw new ProblemsError([sceneProblem("could not reach the server: is 'fosssim serve' still running? Your scene is kept in this page")]);
+  }
+}
+
 async function problemsOf(response: Response): Promise<ProblemsError> {
   try {
     const body = (await response.json()) as { problems?: Problem[]; detail?: unknown };
@@ -65,13 +74,13 @@ export async function parseFile(file: File): Promise<Scene> {
   const format = formatOf(file.name);
   if (!format) throw new ProblemsError([{ kind: "scene", index: null, attribute: null, line: null, message: `${file.name}: expected a .xml or .json scene file` }]);
   const text = await file.text();
-  const response = await fetch("api/parse", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify({ text, format, filename: file.name }) });
+  const response = await serverFetch("api/parse", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify({ text, format, filename: file.name }) });
   if (!response.ok) throw await problemsOf(response);
   return ((await response.json()) as { scene: Scene }).scene;
 }
 
 export async function exportText(scene: Scene, format: Format): Promise<string> {
-  const response = await fetch("api/export", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify({ scene, format }) });
+  const response = await serverFetch("api/export", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify({ scene, format }) });
   if (!response.ok) throw await problemsOf(response);
   return response.text();
 }
@@ -84,7 +93,7 @@ export async function saveToWorkspace(name: string, scene: Scene, format: Format
   const bad = sceneNameProblem(name);
   if (bad) throw new ProblemsError([sceneProblem(bad)]);
   const body: SaveRequest = { scene, format, overwrite };
-  const response = await fetch(`api/scenes/${name.split("/").map(encodeURIComponent).join("/")}`, { method: "PUT", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
+  const response = await serverFetch(`api/scenes/${name.split("/").map(encodeURIComponent).join("/")}`, { method: "PUT", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
   if (!response.ok) throw await problemsOf(response);
   return ((await response.json()) as { name: string }).name;
 }
