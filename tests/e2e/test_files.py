@@ -160,6 +160,7 @@ def test_save_into_the_workspace_and_download_every_format(page: Any, server_wor
     page.wait_for_timeout(1500)
     webm = download("#export-webm")
     assert webm[:4] == b"\x1a\x45\xdf\xa3" and len(webm) > 1000  # EBML header
+    assert b"\x44\x89" in webm[:4096]  # a Duration element: players can seek in it
 
 
 def test_a_halfplane_scene_plays_once_its_collisions_are_set_in_the_builder(page: Any, shots: Path) -> None:
@@ -227,3 +228,21 @@ def test_saving_over_another_file_asks_and_a_bad_field_saves_nothing(page: Any, 
     page.click("#save-json")
     page.wait_for_timeout(500)
     assert downloads == [] and "Not exported" in problems.inner_text()
+
+
+def test_a_webm_film_of_a_finished_run_is_the_whole_run_and_ends_with_it(page: Any, shots: Path) -> None:
+    from fosssim.demos import load_demo
+
+    scene = scene_to_dict(load_demo("spring"))
+    scene["duration"] = 1.0  # 100 steps: under two seconds at 60 frames a second
+    page.wait_for_function(READY, timeout=30_000)
+    page.evaluate("(s) => window.__fosssim.loadScene(s, true)", scene)
+    page.wait_for_function("window.__fosssim.step === 100 && !window.__fosssim.playing", timeout=30_000)
+    # Recording replays the run from its start and stops, downloading, when it ends.
+    with page.expect_download(timeout=20_000) as info:
+        page.click("#export-webm")
+        page.wait_for_function("window.__fosssim.playing && window.__fosssim.playhead < 20", timeout=5_000)
+    webm = Path(info.value.path()).read_bytes()
+    (shots / "run.webm").write_bytes(webm)
+    assert webm[:4] == b"\x1a\x45\xdf\xa3" and len(webm) > 1000
+    assert page.locator("#export-webm").inner_text() == "● WebM"

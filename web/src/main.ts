@@ -451,9 +451,10 @@ class App {
   private async toggleWebm(): Promise<void> {
     const button = $("#export-webm");
     if (this.recorder) {
-      const blob = await this.recorder.stop();
-      this.recorder = null;
+      const recorder = this.recorder;
+      this.recorder = null; // before waiting: the loop must not stop it twice
       this.renderer.singleCanvas = false;
+      const blob = await recorder.stop();
       button.textContent = "● WebM";
       button.classList.remove("recording");
       download(blob, `${this.baseName()}.webm`);
@@ -464,7 +465,7 @@ class App {
       this.renderer.singleCanvas = true;
       button.textContent = "■ Stop recording";
       button.classList.add("recording");
-      if (!this.playback.playing) this.playback.play(this.store.count);
+      if (!this.playback.playing) this.playback.play(this.store.count, this.finished());
     } catch (err) {
       this.showProblems([String(err)], "Cannot record");
     }
@@ -586,6 +587,8 @@ class App {
       this.fit();
     }
     this.draw();
+    // A film of the run ends with it.
+    if (this.recorder && !this.playback.playing && this.finished()) void this.toggleWebm();
     if (!this.playback.playing || now - this.lastUiUpdate >= PLAYING_UI_MS || now < this.lastUiUpdate) {
       this.lastUiUpdate = now;
       this.controls.update();

@@ -4,6 +4,7 @@
  * animated GIF (every stored frame drawn again and encoded with gifenc).
  */
 
+import fixWebmDuration from "fix-webm-duration";
 import { GIFEncoder, applyPalette, quantize } from "gifenc";
 
 export function canvasPng(canvas: HTMLCanvasElement): Promise<Blob> {
@@ -25,10 +26,17 @@ export class WebmRecorder {
       if (e.data.size > 0) this.chunks.push(e.data);
     };
     this.done = new Promise((resolve) => {
-      this.recorder.onstop = () => resolve(new Blob(this.chunks, { type: "video/webm" }));
+      this.recorder.onstop = () => {
+        // MediaRecorder writes no duration into the file, so players could not seek in it.
+        const film = new Blob(this.chunks, { type: "video/webm" });
+        fixWebmDuration(film, performance.now() - this.started, { logger: false }).then(resolve, () => resolve(film));
+      };
     });
     this.recorder.start(250);
+    this.started = performance.now();
   }
+
+  private started = 0;
 
   stop(): Promise<Blob> {
     this.recorder.stop();
