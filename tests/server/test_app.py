@@ -16,6 +16,7 @@ from fosssim.demos import DEMOS, load_demo
 from fosssim.io import load_scene, save_scene
 from fosssim.io.json import scene_from_dict, scene_to_dict
 from fosssim.io.xml import parse_scene
+from fosssim.scene import Problem, SceneError
 from fosssim.server.app import create_app
 from oracle import oracle_cases, oracle_dir, oracle_path
 
@@ -237,3 +238,39 @@ def test_without_a_built_front_end_the_page_says_how_to_build_it(tmp_path: Path)
     with TestClient(create_app(None, static_dir=tmp_path / "none")) as c:
         r = c.get("/")
         assert r.status_code == 503 and "npm run build" in r.text
+
+
+@pytest.mark.parametrize("slow", ["mesh", "parse"])
+def test_slow_requests_do_not_hold_up_the_others(client: TestClient, monkeypatch: pytest.MonkeyPatch,
+                                                 slow: str) -> None:
+    """Work on a request (meshing a big body, reading a big file) runs off the event loop, so
+    every other tab's requests and frames go on meanwhile."""
+    import threading
+    import time
+
+    from fosssim.server import app as app_module
+
+    started = threading.Event()
+    release = threading.Event()
+
+    def held(*args: Any, **kwargs: Any) -> Any:
+        started.set()
+        assert release.wait(10), "never released"
+        raise SceneError(Problem("scene", None, None, "held on purpose"))
+
+    monkeypatch.setattr(app_module, "body_scene" if slow == "mesh" else "parse_scene", held)
+    request = ({"url": "/api/mesh", "json": {"shape": "disc", "radius": 1, "rings": 2}} if slow == "mesh"
+               else {"url": "/api/parse", "json": {"text": "<scene/>", "format": "xml"}})
+    answers: list[int] = []
+    worker = threading.Thread(target=lambda: answers.append(client.post(**request).status_code))
+    worker.start()
+    try:
+        assert started.wait(10)
+        t0 = time.perf_counter()
+        r = client.get("/api/info")  # answered while the slow request is still held
+        assert r.status_code == 200 and worker.is_alive()
+        assert time.perf_counter() - t0 < 5
+    finally:
+        release.set()
+        worker.join(10)
+    assert answers == [422]

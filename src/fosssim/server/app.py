@@ -16,6 +16,7 @@ from fastapi import FastAPI, Request, WebSocket, WebSocketDisconnect
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import HTMLResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
+from starlette.concurrency import run_in_threadpool
 
 from fosssim import registry
 from fosssim.demos import DEMOS, load_demo
@@ -111,7 +112,7 @@ def create_app(workspace: str | Path | None = None, static_dir: str | Path | Non
                               collision_types=list(COLLISION_TYPES))
 
     @app.get("/api/scenes", response_model=P.ScenesResponse)
-    async def scenes() -> P.ScenesResponse:
+    def scenes() -> P.ScenesResponse:
         out = [P.SceneSummary(name=name, title=load_demo(name).description, source="demo")
                for name in DEMOS]
         if ws is not None:
@@ -119,7 +120,7 @@ def create_app(workspace: str | Path | None = None, static_dir: str | Path | Non
         return P.ScenesResponse(scenes=out)
 
     @app.get("/api/scenes/{name:path}", response_model=P.SceneResponse)
-    async def get_scene(name: str) -> P.SceneResponse:
+    def get_scene(name: str) -> P.SceneResponse:
         if name in DEMOS:
             return P.SceneResponse(name=name, scene=load_demo(name))
         if ws is None:
@@ -131,7 +132,7 @@ def create_app(workspace: str | Path | None = None, static_dir: str | Path | Non
             raise ApiError(422, exc.problems) from None
 
     @app.put("/api/scenes/{name:path}", response_model=P.SaveResponse)
-    async def put_scene(name: str, body: P.SaveRequest) -> P.SaveResponse:
+    def put_scene(name: str, body: P.SaveRequest) -> P.SaveResponse:
         w = need_workspace()
         if not name.lower().endswith((".xml", ".json")):
             name = f"{name}.{body.format}"
@@ -147,7 +148,7 @@ def create_app(workspace: str | Path | None = None, static_dir: str | Path | Non
         return P.SaveResponse(name=name)
 
     @app.post("/api/parse", response_model=P.ParseResponse)
-    async def parse(body: P.ParseRequest) -> P.ParseResponse:
+    def parse(body: P.ParseRequest) -> P.ParseResponse:
         filename = body.filename or f"scene.{body.format}"
         try:
             if body.format == "xml":
@@ -159,7 +160,7 @@ def create_app(workspace: str | Path | None = None, static_dir: str | Path | Non
         return P.ParseResponse(scene=scene)
 
     @app.post("/api/export")
-    async def export(body: P.ExportRequest) -> Response:
+    def export(body: P.ExportRequest) -> Response:
         scene = _scene_or_problems(body.scene)
         media = "application/xml" if body.format == "xml" else "application/json"
         return Response(_file_text(scene, body.format), media_type=f"{media}; charset=utf-8",
@@ -172,7 +173,7 @@ def create_app(workspace: str | Path | None = None, static_dir: str | Path | Non
         except ValueError:
             raise ApiError(400, [_problem("the request body is not JSON")]) from None
         try:
-            return P.MeshResponse(scene=body_scene(parse_request(body)))
+            return P.MeshResponse(scene=await run_in_threadpool(lambda: body_scene(parse_request(body))))
         except SceneError as exc:
             raise ApiError(422, exc.problems) from None
 
