@@ -173,6 +173,11 @@ def test_a_halfplane_scene_plays_once_its_collisions_are_set_in_the_builder(page
     assert page.input_value('input[data-path="collision.COR"]') == str(scene.collision.COR).removesuffix(".0")
     page.locator('input[data-path="collision.COR"]').fill("2")
     assert "between 0 and 1" in page.locator('input[data-path="collision.COR"]').locator("xpath=..").inner_text()
+    # Penalty collisions have no COR: its field goes, with its problem; their own settings show.
+    page.select_option('select[data-path="collision.type"]', "penalty")
+    counts = {f: page.locator(f'input[data-path="collision.{f}"]').count() for f in ("COR", "k", "thickness", "maxiters")}
+    assert counts == {"COR": 0, "k": 1, "thickness": 1, "maxiters": 0}
+    page.wait_for_function("window.__fosssim.valid && window.__fosssim.scene.collision.type === 'penalty'")
     page.select_option('select[data-path="collision.type"]', "none")
     assert page.locator('input[data-path="collision.COR"]').count() == 0
     wait_for_scene(page, len(scene.particles))

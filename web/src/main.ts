@@ -94,7 +94,8 @@ class App {
       onBinary: (b) => this.onFrame(b),
     });
     this.playback = new Playback({ send: (m) => void this.connection.send(m) });
-    this.forms = new BuilderForms($("#builder"), this.editor, () => this.info, () => (this.fitPending = true));
+    this.forms = new BuilderForms($("#builder"), this.editor, () => this.info, () => (this.fitPending = true),
+      (text) => ($("#canvas-hint").textContent = text));
     this.tools = new CanvasTools(this.overlay, this.editor, {
       view: this.view,
       positions: () => this.shownPositions(),

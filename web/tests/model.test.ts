@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { SceneEditor, defaultParticle, emptyScene } from "../src/builder/model";
+import { SceneEditor, defaultParticle, describeRemoval, emptyScene } from "../src/builder/model";
 import type { ForceType, ParamInfo } from "../src/protocol";
 
 const param = (name: string, kind: ParamInfo["kind"], rule: ParamInfo["rule"] = "any", def: number | null = null): ParamInfo => ({ name, kind, required: def === null, default: def, rule, doc: "" });
@@ -79,6 +79,20 @@ describe("SceneEditor", () => {
     expect(one.scene.forces[k]).toMatchObject({ i1: 0, i2: 0, l0: 0 });
   });
 
+  it("shows the collision settings each type reads, and forgets problems in the others", () => {
+    const ed = example();
+    expect(ed.collisionFields()).toEqual([]);
+    ed.setChoice("collision.type", "hybrid");
+    expect(ed.collisionFields()).toEqual(["COR", "k", "thickness", "maxiters"]);
+    ed.setField("collision.maxiters", "-2");
+    expect(ed.valid).toBe(false);
+    ed.setChoice("collision.type", "simple");
+    expect(ed.collisionFields()).toEqual(["COR"]);
+    expect(ed.valid).toBe(true);
+    ed.setChoice("collision.type", "penalty");
+    expect(ed.collisionFields()).toEqual(["k", "thickness"]);
+  });
+
   it("marks a zero dt and an edge index that does not exist", () => {
     const ed = example();
     ed.setField("integrator.dt", "0");
@@ -99,7 +113,11 @@ describe("SceneEditor", () => {
     ed.addForce("gravitationalforce", { i: 0, j: 2, G: 1 });
     ed.addForce("gravitationalforce", { i: 1, j: 2, G: 1 });
     expect(s).toBe(1);
-    ed.deleteParticle(0);
+    const removed = ed.deleteParticle(0);
+    // Edge 0 (0-1) with its spring, and the gravity between 0 and 2.
+    expect(removed).toEqual({ edges: 1, forces: 2 });
+    expect(describeRemoval("particle 0", removed)).toBe("Deleted particle 0, with the 1 edge and 2 forces that used it.");
+    expect(describeRemoval("edge 3", { edges: 1, forces: 0 }, true)).toBe("Deleted edge 3.");
     const sc = ed.scene;
     expect(sc.particles.map((p) => p.py)).toEqual([0, 3]);
     expect(sc.edges).toEqual([{ i: 0, j: 1, radius: 0.015 }]);

@@ -8,7 +8,7 @@
 import { h } from "../dom";
 import type { ForceSpec, InfoResponse, ParamInfo } from "../protocol";
 import { MeshForm } from "./mesh";
-import type { SceneEditor } from "./model";
+import { describeRemoval, type CollisionField, type SceneEditor } from "./model";
 
 /**
  * Rows (or force cards) per page of a list. Every field on the page costs the
@@ -39,6 +39,8 @@ export class BuilderForms {
     private readonly editor: SceneEditor,
     private readonly info: () => InfoResponse | null,
     onBody: () => void = () => undefined,
+    /** Says what an action did (a deletion and what went with it). */
+    private readonly status: (text: string) => void = () => undefined,
   ) {
     this.mesh = new MeshForm({
       add: (scene, gravity) => {
@@ -144,15 +146,21 @@ export class BuilderForms {
       this.labelled("Time step dt", this.input("integrator.dt", "dt", "time step in seconds (> 0)")),
       this.labelled("Duration", this.input("duration", "duration", "seconds of simulation (>= 0)")),
       this.labelled("Collisions", this.select("collision.type", collisions, s.collision?.type ?? "none", "collision handling")),
-      ...(s.collision
-        ? [
-            this.labelled("Restitution COR", this.input("collision.COR", "COR", "coefficient of restitution, 0 (no bounce) to 1 (elastic)")),
-            this.labelled("Penalty stiffness k", this.input("collision.k", "collision k", "penalty and hybrid: stiffness (>= 0)")),
-            this.labelled("Thickness", this.input("collision.thickness", "thickness", "penalty and hybrid: contact thickness (>= 0)")),
-            this.labelled("Max iterations", this.input("collision.maxiters", "maxiters", "hybrid: iterations before the fail-safe (whole number >= 0)")),
-          ]
-        : []),
+      ...(s.collision ? this.editor.collisionFields().map((f) => this.collisionField(f)) : []),
     );
+  }
+
+  private collisionField(f: CollisionField): HTMLElement {
+    switch (f) {
+      case "COR":
+        return this.labelled("Restitution COR", this.input("collision.COR", "COR", "coefficient of restitution, 0 (no bounce) to 1 (elastic)"));
+      case "k":
+        return this.labelled("Penalty stiffness k", this.input("collision.k", "collision k", "penalty and hybrid: stiffness (>= 0)"));
+      case "thickness":
+        return this.labelled("Thickness", this.input("collision.thickness", "thickness", "penalty and hybrid: contact thickness (>= 0)"));
+      case "maxiters":
+        return this.labelled("Max iterations", this.input("collision.maxiters", "maxiters", "hybrid: iterations before the fail-safe (whole number >= 0)"));
+    }
   }
 
   private deleteButton(label: string, action: () => void): HTMLElement {
@@ -194,7 +202,7 @@ export class BuilderForms {
         h("td", { class: "index" }, String(i)),
         ...PARTICLE_COLUMNS.map(([name, label, title]) => h("td", {}, this.input(`particles.${i}.${name}`, `particle ${i} ${label}`, title))),
         h("td", { class: "check" }, this.input(`particles.${i}.fixed`, `particle ${i} fixed`, "fixed in place", "checkbox")),
-        h("td", {}, this.deleteButton(`delete particle ${i}`, () => this.editor.deleteParticle(i))),
+        h("td", {}, this.deleteButton(`delete particle ${i}`, () => this.status(describeRemoval(`particle ${i}`, this.editor.deleteParticle(i))))),
       );
     });
     return h(
@@ -214,7 +222,7 @@ export class BuilderForms {
     const { start, end, pager } = this.paged("edges", es.length);
     const rows = es.slice(start, end).map((_, j) => {
       const k = start + j;
-      return h("tr", {}, h("td", { class: "index" }, String(k)), h("td", {}, this.input(`edges.${k}.i`, `edge ${k} i`, "first particle")), h("td", {}, this.input(`edges.${k}.j`, `edge ${k} j`, "second particle")), h("td", {}, this.input(`edges.${k}.radius`, `edge ${k} radius`, "radius (>= 0)")), h("td", {}, this.deleteButton(`delete edge ${k}`, () => this.editor.deleteEdge(k))));
+      return h("tr", {}, h("td", { class: "index" }, String(k)), h("td", {}, this.input(`edges.${k}.i`, `edge ${k} i`, "first particle")), h("td", {}, this.input(`edges.${k}.j`, `edge ${k} j`, "second particle")), h("td", {}, this.input(`edges.${k}.radius`, `edge ${k} radius`, "radius (>= 0)")), h("td", {}, this.deleteButton(`delete edge ${k}`, () => this.status(describeRemoval(`edge ${k}`, this.editor.deleteEdge(k), true)))));
     });
     return h(
       "div",

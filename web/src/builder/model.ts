@@ -45,6 +45,31 @@ export function defaultParticle(px = 0, py = 0): Particle {
 
 type Listener = (structural: boolean) => void;
 
+/** What a deletion took with it: edges (of a deleted particle) and forces (on either). */
+export interface Removed {
+  edges: number;
+  forces: number;
+}
+
+/** "Deleted particle 3, with 2 edges and 2 forces on it." */
+export function describeRemoval(what: string, r: Removed, ownEdge = false): string {
+  const parts: string[] = [];
+  if (!ownEdge && r.edges > 0) parts.push(`${r.edges} edge${r.edges === 1 ? "" : "s"}`);
+  if (r.forces > 0) parts.push(`${r.forces} force${r.forces === 1 ? "" : "s"}`);
+  return parts.length ? `Deleted ${what}, with the ${parts.join(" and ")} that used it.` : `Deleted ${what}.`;
+}
+
+export type CollisionField = "COR" | "k" | "thickness" | "maxiters";
+const ALL_COLLISION_FIELDS: readonly CollisionField[] = ["COR", "k", "thickness", "maxiters"];
+/** Which settings each collision type reads: COR for impulses, k and thickness for the penalty force. */
+const COLLISION_FIELDS: Record<string, CollisionField[]> = {
+  none: [],
+  simple: ["COR"],
+  "continuous-time": ["COR"],
+  penalty: ["k", "thickness"],
+  hybrid: ["COR", "k", "thickness", "maxiters"],
+};
+
 export class SceneEditor {
   scene: Scene;
   /** Field path ("particles.3.m") -> the bad text and why. */
@@ -145,6 +170,11 @@ export class SceneEditor {
     return parsed.ok;
   }
 
+  /** The collision settings that matter for the scene's collision type (the others are not shown). */
+  collisionFields(): CollisionField[] {
+    return COLLISION_FIELDS[this.scene.collision?.type ?? "none"] ?? [...ALL_COLLISION_FIELDS];
+  }
+
   /** Set a field that is not typed (selects): integrator type, collision type. */
   setChoice(path: "integrator.type" | "collision.type", value: string): void {
     if (path === "integrator.type") this.scene.integrator.type = value;
@@ -156,6 +186,9 @@ export class SceneEditor {
       // The original's defaults: hybrid has its own stiffness and thickness.
       const defaults = value === "hybrid" ? { COR: 1, k: 10, thickness: 0.1, maxiters: 10 } : { COR: 1, k: 100, thickness: 0.01, maxiters: 10 };
       this.scene.collision = { ...defaults, ...(this.scene.collision ?? {}), type: value };
+      // A bad value in a setting the new type does not use would block the scene, unseen.
+      const used = new Set<string>(this.collisionFields());
+      for (const f of ALL_COLLISION_FIELDS) if (!used.has(f)) this.forgetErrors(`collision.${f}`);
     }
     this.changed(true);
   }
@@ -262,9 +295,10 @@ export class SceneEditor {
    * Delete particle i: edges and forces that name it go too, and every later
    * index (in edges, forces, colours, paths) moves down by one.
    */
-  deleteParticle(i: number): void {
+  deleteParticle(i: number): Removed {
     const s = this.scene;
-    if (i < 0 || i >= s.particles.length) return;
+    if (i < 0 || i >= s.particles.length) return { edges: 0, forces: 0 };
+    const forcesBefore = s.forces.length;
     s.particles.splice(i, 1);
     const goneEdges: number[] = [];
     s.edges.forEach((e, k) => {
@@ -284,6 +318,7 @@ export class SceneEditor {
     this.forgetErrors("edges.");
     this.forgetErrors("forces.");
     this.changed(true);
+    return { edges: goneEdges.length, forces: forcesBefore - s.forces.length };
   }
 
   addEdge(i: number, j: number, radius = 0.015): number {
@@ -292,12 +327,14 @@ export class SceneEditor {
     return this.scene.edges.length - 1;
   }
 
-  deleteEdge(k: number): void {
-    if (k < 0 || k >= this.scene.edges.length) return;
+  deleteEdge(k: number): Removed {
+    if (k < 0 || k >= this.scene.edges.length) return { edges: 0, forces: 0 };
+    const forcesBefore = this.scene.forces.length;
     this.removeEdge(k);
     this.forgetErrors("edges.");
     this.forgetErrors("forces.");
     this.changed(true);
+    return { edges: 1, forces: forcesBefore - this.scene.forces.length };
   }
 
   /** Remove edge k, the forces acting along it and its colour; later edge indices move down. */
