@@ -228,3 +228,27 @@ def test_long_lists_are_paged_and_every_item_is_reachable(page: Any) -> None:
     page.wait_for_function(f"window.__fosssim.scene.edges.length === {edges + 1}")
     assert field(page, f"edges.{edges}.i").count() == 1
     assert field(page, "edges.50.i").count() == 0
+
+
+def test_undo_takes_back_a_click_on_the_canvas_and_redo_repeats_it(page: Any, shots: Path) -> None:
+    page.wait_for_function(READY + " && window.__fosssim.frames > 30", timeout=30_000)
+    before = page.evaluate("window.__fosssim.scene")
+    assert page.locator("#undo").is_disabled()
+    box = page.locator("#overlay").bounding_box()
+    page.mouse.click(box["x"] + box["width"] * 0.2, box["y"] + box["height"] * 0.2)
+    page.wait_for_function("window.__fosssim.scene.particles.length === 3")
+    assert page.locator("#undo").is_enabled()
+    page.keyboard.press("Control+z")
+    page.wait_for_function("window.__fosssim.scene.particles.length === 2")
+    assert page.evaluate("window.__fosssim.scene") == before
+    assert page.inner_text("#canvas-hint") == "Undone."
+    # The scene as it was is the one simulated again.
+    page.wait_for_function(READY + " && window.__fosssim.valid && window.__fosssim.positions().length === 4",
+                           timeout=20_000)
+    page.click("#redo")
+    page.wait_for_function("window.__fosssim.scene.particles.length === 3")
+    # In a text field Ctrl+Z belongs to the field, not to the scene.
+    field(page, "particles.0.m").fill("7")
+    field(page, "particles.0.m").press("Control+z")
+    assert page.evaluate("window.__fosssim.scene.particles.length") == 3
+    page.screenshot(path=str(shots / "undo-redo.png"))

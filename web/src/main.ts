@@ -259,6 +259,7 @@ class App {
   private onEdit(structural: boolean): void {
     if (structural) this.forms.render();
     else this.forms.refreshErrors();
+    this.updateUndoButtons();
     this.draftDrawing = drawingOf(this.editor.scene);
     this.draftPositions = initialPositions(this.editor.scene);
     if (!this.replacing) this.autosave();
@@ -336,6 +337,28 @@ class App {
     $("#export-gif").addEventListener("click", () => void this.exportGif());
     $("#export-webm").addEventListener("click", () => void this.toggleWebm());
     $("#code-toggle").addEventListener("click", () => $("#code-panel").classList.toggle("open"));
+    $("#undo").addEventListener("click", () => this.undo(false));
+    $("#redo").addEventListener("click", () => this.undo(true));
+    window.addEventListener("keydown", (e) => {
+      if (!(e.ctrlKey || e.metaKey) || e.altKey) return;
+      // In a text field the browser's own undo of its text applies.
+      if ((e.target as HTMLElement).closest("input[type=text], textarea, [contenteditable]")) return;
+      const key = e.key.toLowerCase();
+      if (key !== "z" && key !== "y") return;
+      e.preventDefault();
+      this.undo(key === "y" || e.shiftKey);
+    });
+  }
+
+  /** Undo (or redo) an edit of the scene; the simulation starts again from the result. */
+  private undo(redo: boolean): void {
+    const done = redo ? this.editor.redo() : this.editor.undo();
+    $("#canvas-hint").textContent = done ? (redo ? "Redone." : "Undone.") : `Nothing to ${redo ? "redo" : "undo"}.`;
+  }
+
+  private updateUndoButtons(): void {
+    $<HTMLButtonElement>("#undo").disabled = !this.editor.canUndo;
+    $<HTMLButtonElement>("#redo").disabled = !this.editor.canRedo;
   }
 
   private bindDrop(): void {

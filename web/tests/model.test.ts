@@ -93,6 +93,43 @@ describe("SceneEditor", () => {
     expect(ed.collisionFields()).toEqual(["k", "thickness"]);
   });
 
+  it("undoes and redoes edits, a field's typing and a drag each as one step", () => {
+    const ed = example();
+    const start = structuredClone(ed.scene);
+    expect(ed.canUndo).toBe(true); // the example was built by edits
+    const built = new SceneEditor(start, FORCES);
+    expect(built.canUndo).toBe(false);
+    // Typing "2", "2.", "2.5" in one field is one step; a bad value is kept with its text.
+    for (const t of ["2", "2.", "2.5"]) built.setField("particles.0.m", t);
+    built.setField("particles.1.m", "-1");
+    for (let k = 1; k <= 5; k++) built.moveParticle(1, 4 + k, 0);
+    expect(built.scene.particles[1]!.px).toBe(9);
+    built.addSpring(0, 1); // an edge and a force: one step
+    expect(built.scene.forces.length).toBe(2);
+    built.undo();
+    expect(built.scene.forces.length).toBe(1);
+    expect(built.scene.edges.length).toBe(1);
+    built.undo();
+    expect(built.scene.particles[1]!.px).toBe(4);
+    built.undo();
+    expect(built.text("particles.1.m")).toBe("1");
+    expect(built.valid).toBe(true);
+    built.redo();
+    expect(built.text("particles.1.m")).toBe("-1");
+    expect(built.valid).toBe(false);
+    built.undo();
+    built.undo();
+    expect(built.scene).toEqual(start);
+    expect(built.undo()).toBe(false);
+    // A new edit after undoing drops what could have been redone.
+    expect(built.canRedo).toBe(true);
+    built.addParticle(defaultParticle());
+    expect(built.canRedo).toBe(false);
+    // Another scene starts a fresh history.
+    built.replace(emptyScene());
+    expect(built.canUndo).toBe(false);
+  });
+
   it("marks a zero dt and an edge index that does not exist", () => {
     const ed = example();
     ed.setField("integrator.dt", "0");

@@ -59,6 +59,16 @@ export function describeRemoval(what: string, r: Removed, ownEdge = false): stri
   return parts.length ? `Deleted ${what}, with the ${parts.join(" and ")} that used it.` : `Deleted ${what}.`;
 }
 
+/** A scene as it was, with the text of its bad fields. */
+interface Snapshot {
+  scene: Scene;
+  errors: Map<string, FieldError>;
+}
+/** Undo steps kept. */
+const HISTORY_KEPT = 200;
+/** Edits of one field (or one drag) this close together (ms) are undone as one. */
+const COALESCE_MS = 1500;
+
 export type CollisionField = "COR" | "k" | "thickness" | "maxiters";
 const ALL_COLLISION_FIELDS: readonly CollisionField[] = ["COR", "k", "thickness", "maxiters"];
 /** Which settings each collision type reads: COR for impulses, k and thickness for the penalty force. */
@@ -100,6 +110,69 @@ export class SceneEditor {
     this.serverErrors.clear();
     this.recheck();
     for (const l of this.listeners) l(structural);
+  }
+
+  // --- undo and redo ----------------------------------------------------------------
+
+  /** Scenes (with their bad fields' text) before each edit, newest last; and those undone. */
+  private readonly past: Snapshot[] = [];
+  private readonly undone: Snapshot[] = [];
+  /** The last checkpoint's key and time: edits of one field or one drag in a row are one step. */
+  private lastKey: string | null = null;
+  private lastTime = 0;
+  /** Inside an edit made of edits (a spring: an edge and a force), only the outer one counts. */
+  private nested = 0;
+
+  private snapshot(): Snapshot {
+    return { scene: structuredClone(this.scene), errors: new Map(this.errors) };
+  }
+
+  /**
+   * Remember the scene before an edit. Edits with the same `key` (typing in
+   * one field, dragging one particle) within COALESCE_MS of each other are one step.
+   */
+  private checkpoint(key: string | null): void {
+    if (this.nested > 0) return;
+    const now = Date.now();
+    if (key !== null && key === this.lastKey && now - this.lastTime < COALESCE_MS) {
+      this.lastTime = now;
+      return;
+    }
+    this.past.push(this.snapshot());
+    if (this.past.length > HISTORY_KEPT) this.past.shift();
+    this.undone.length = 0;
+    this.lastKey = key;
+    this.lastTime = now;
+  }
+
+  get canUndo(): boolean {
+    return this.past.length > 0;
+  }
+
+  get canRedo(): boolean {
+    return this.undone.length > 0;
+  }
+
+  /** Back to the scene before the last edit; false when there is none. */
+  undo(): boolean {
+    return this.travel(this.past, this.undone);
+  }
+
+  /** Again the edit last undone; false when there is none. */
+  redo(): boolean {
+    return this.travel(this.undone, this.past);
+  }
+
+  private travel(from: Snapshot[], to: Snapshot[]): boolean {
+    const target = from.pop();
+    if (!target) return false;
+    to.push(this.snapshot());
+    this.scene = target.scene;
+    this.errors.clear();
+    for (const [k, v] of target.errors) this.errors.set(k, v);
+    this.lastKey = null;
+    this.changed(true);
+    return true;
   }
 
   get counts(): Counts {
@@ -159,6 +232,7 @@ export class SceneEditor {
   setField(path: string, text: string): boolean {
     const spec = this.specOf(path);
     if (!spec) throw new Error(`no such field: ${path}`);
+    this.checkpoint(`field:${path}`);
     const parsed = parseField(text, spec, this.counts);
     if (!parsed.ok) {
       this.errors.set(path, { text, message: parsed.message });
@@ -177,6 +251,7 @@ export class SceneEditor {
 
   /** Set a field that is not typed (selects): integrator type, collision type. */
   setChoice(path: "integrator.type" | "collision.type", value: string): void {
+    this.checkpoint(null);
     if (path === "integrator.type") this.scene.integrator.type = value;
     else if (value === "none") {
       this.scene.collision = null;
@@ -224,6 +299,10 @@ export class SceneEditor {
   replace(scene: Partial<Scene>): void {
     this.scene = { ...emptyScene(), ...structuredClone(scene) };
     this.errors.clear();
+    // Another scene: the edits of the last one cannot be undone into it.
+    this.past.length = 0;
+    this.undone.length = 0;
+    this.lastKey = null;
     this.changed(true);
   }
 
@@ -266,6 +345,7 @@ export class SceneEditor {
   }
 
   addParticle(p: Particle = defaultParticle()): number {
+    this.checkpoint(null);
     this.scene.particles.push({ ...p });
     this.changed(true);
     return this.scene.particles.length - 1;
@@ -274,6 +354,7 @@ export class SceneEditor {
   moveParticle(i: number, px: number, py: number): void {
     const p = this.scene.particles[i];
     if (!p) return;
+    this.checkpoint(`move:${i}`);
     p.px = px;
     p.py = py;
     this.errors.delete(`particles.${i}.px`);
@@ -284,6 +365,7 @@ export class SceneEditor {
   setVelocity(i: number, vx: number, vy: number): void {
     const p = this.scene.particles[i];
     if (!p) return;
+    this.checkpoint(`velocity:${i}`);
     p.vx = vx;
     p.vy = vy;
     this.errors.delete(`particles.${i}.vx`);
@@ -298,6 +380,7 @@ export class SceneEditor {
   deleteParticle(i: number): Removed {
     const s = this.scene;
     if (i < 0 || i >= s.particles.length) return { edges: 0, forces: 0 };
+    this.checkpoint(null);
     const forcesBefore = s.forces.length;
     s.particles.splice(i, 1);
     const goneEdges: number[] = [];
@@ -322,6 +405,7 @@ export class SceneEditor {
   }
 
   addEdge(i: number, j: number, radius = 0.015): number {
+    this.checkpoint(null);
     this.scene.edges.push({ i, j, radius });
     this.changed(true);
     return this.scene.edges.length - 1;
@@ -329,6 +413,7 @@ export class SceneEditor {
 
   deleteEdge(k: number): Removed {
     if (k < 0 || k >= this.scene.edges.length) return { edges: 0, forces: 0 };
+    this.checkpoint(null);
     const forcesBefore = this.scene.forces.length;
     this.removeEdge(k);
     this.forgetErrors("edges.");
@@ -363,12 +448,19 @@ export class SceneEditor {
   addSpring(i: number, j: number, k = 1): number {
     const a = this.scene.particles[i]!;
     const b = this.scene.particles[j]!;
-    const edge = this.addEdge(i, j);
-    const l0 = Math.hypot(b.px - a.px, b.py - a.py);
-    return this.addForce("springforce", { edge, k, l0: Number(l0.toPrecision(6)), b: 0 });
+    this.checkpoint(null);
+    this.nested++;
+    try {
+      const edge = this.addEdge(i, j);
+      const l0 = Math.hypot(b.px - a.px, b.py - a.py);
+      return this.addForce("springforce", { edge, k, l0: Number(l0.toPrecision(6)), b: 0 });
+    } finally {
+      this.nested--;
+    }
   }
 
   addHalfplane(px = 0, py = 0, nx = 0, ny = 1): number {
+    this.checkpoint(null);
     this.scene.halfplanes.push({ px, py, nx, ny });
     this.changed(true);
     return this.scene.halfplanes.length - 1;
@@ -377,6 +469,7 @@ export class SceneEditor {
   deleteHalfplane(k: number): void {
     const s = this.scene;
     if (k < 0 || k >= s.halfplanes.length) return;
+    this.checkpoint(null);
     s.halfplanes.splice(k, 1);
     s.halfplanecolors = s.halfplanecolors.filter((c) => c.i !== k).map((c) => (c.i > k ? { ...c, i: c.i - 1 } : c));
     this.forgetErrors("halfplanes.");
@@ -391,6 +484,7 @@ export class SceneEditor {
    * first two particles named.
    */
   addForce(type: string, values: Record<string, number | boolean> = {}): number {
+    this.checkpoint(null);
     const desc = this.forceType(type);
     const force: ForceSpec = { type };
     const n = this.scene.particles.length;
@@ -420,6 +514,7 @@ export class SceneEditor {
    * (0, -9.81) is added unless the scene has one. Returns the first new particle.
    */
   appendScene(body: Scene, gravity = false): number {
+    this.checkpoint(null);
     const s = this.scene;
     const dp = s.particles.length;
     const de = s.edges.length;
@@ -450,6 +545,7 @@ export class SceneEditor {
 
   deleteForce(k: number): void {
     if (k < 0 || k >= this.scene.forces.length) return;
+    this.checkpoint(null);
     this.scene.forces.splice(k, 1);
     this.forgetErrors("forces.");
     this.changed(true);
