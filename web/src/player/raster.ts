@@ -67,6 +67,19 @@ export function clipSegment(x0: number, y0: number, x1: number, y1: number, w: n
   return [t0, t1];
 }
 
+/**
+ * Premultiplied "over" of opaque colour (r, g, b) at coverage `a` in (0, 1)
+ * on packed pixel `dst`: out = colour * a + dst * (1 - a), alpha included.
+ */
+function over(r: number, g: number, b: number, a: number, dst: number): number {
+  const k = 1 - a;
+  const or = (r * a + (dst & 255) * k + 0.5) | 0;
+  const og = (g * a + ((dst >>> 8) & 255) * k + 0.5) | 0;
+  const ob = (b * a + ((dst >>> 16) & 255) * k + 0.5) | 0;
+  const oa = (255 * a + (dst >>> 24) * k + 0.5) | 0;
+  return ((oa << 24) | (ob << 16) | (og << 8) | or) >>> 0;
+}
+
 export class PixelLayer {
   width = 0;
   height = 0;
@@ -160,14 +173,7 @@ export class PixelLayer {
             pixels[row + px] = c;
             continue;
           }
-          // Premultiplied "over": out = colour * a + dst * (1 - a), alpha included.
-          const d = pixels[row + px]!;
-          const k = 1 - a;
-          const r = (cr * a + (d & 255) * k + 0.5) | 0;
-          const g = (cg * a + ((d >>> 8) & 255) * k + 0.5) | 0;
-          const b = (cb * a + ((d >>> 16) & 255) * k + 0.5) | 0;
-          const al = (255 * a + (d >>> 24) * k + 0.5) | 0;
-          pixels[row + px] = ((al << 24) | (b << 16) | (g << 8) | r) >>> 0;
+          pixels[row + px] = over(cr, cg, cb, a, pixels[row + px]!);
         }
       }
     }
@@ -191,7 +197,6 @@ export class PixelLayer {
     const cr = color & 255;
     const cg = (color >>> 8) & 255;
     const cb = (color >>> 16) & 255;
-    const k = 1 - alpha;
     for (let y = 0; y < h; y++) {
       // Signed distance of pixel (x, y)'s centre from the line: d = ux * (x + 1/2) + c.
       const c = uy * (y + 0.5 - ly) - ux * lx;
@@ -209,12 +214,7 @@ export class PixelLayer {
           pixels[row + x] = color;
           continue;
         }
-        const p = pixels[row + x]!;
-        const r = (cr * alpha + (p & 255) * k + 0.5) | 0;
-        const g = (cg * alpha + ((p >>> 8) & 255) * k + 0.5) | 0;
-        const b = (cb * alpha + ((p >>> 16) & 255) * k + 0.5) | 0;
-        const a = (255 * alpha + (p >>> 24) * k + 0.5) | 0;
-        pixels[row + x] = ((a << 24) | (b << 16) | (g << 8) | r) >>> 0;
+        pixels[row + x] = over(cr, cg, cb, alpha, pixels[row + x]!);
       }
     }
   }

@@ -144,6 +144,7 @@ export class Renderer {
   private readonly layerSampler: WebGLUniformLocation | null;
   private packedColors: Uint32Array = new Uint32Array(0);
   private packedEdgeColors: Uint32Array = new Uint32Array(0);
+  private packedPathColors: Uint32Array = new Uint32Array(0);
 
   /**
    * Draw everything on `canvas` (never on the CPU canvas): for exports, which
@@ -270,6 +271,7 @@ export class Renderer {
     gl.bindVertexArray(null);
     this.packedColors = packColors(drawing.colors, drawing.n);
     this.packedEdgeColors = packColors(drawing.edgeColors, drawing.edges.length / 2);
+    this.packedPathColors = packColors(Float32Array.from(drawing.paths.flatMap((p) => [...p.color])), drawing.paths.length);
     this.maxRadius = drawing.radii.reduce((a, b) => Math.max(a, b), 0);
     this.maxEdgeRadius = drawing.edgeRadii.reduce((a, b) => Math.max(a, b), 0);
     // Lines are drawn in one colour: only when every edge has the same.
@@ -336,7 +338,7 @@ export class Renderer {
     const n = d.n;
     const xy = positions.subarray(0, Math.min(positions.length, 2 * n));
     const scale = view.scale;
-    const dpr = this.canvas.width / Math.max(1, view.width);
+    const dpr = this.dpr(view);
     const { thinEdges, asPoints, edgeCount, cpuEdges, cpuDiscs } = plan;
     // Lines are drawn by GL in one colour only (per-edge colours need capsules or the CPU layer).
     const asLines = !cpuEdges && thinEdges && this.oneEdgeColor;
@@ -372,7 +374,7 @@ export class Renderer {
       gl.bindVertexArray(this.capsuleVao);
       gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, edgeCount);
     }
-    if (cpuEdges || cpuDiscs) this.drawLayer(d, xy, view, cpuEdges, cpuDiscs);
+    if (cpuEdges || cpuDiscs) this.drawLayer(this.paintLayer(d, xy, view, [], cpuEdges, cpuDiscs, false));
     if (glPoints) {
       gl.useProgram(this.point);
       gl.uniformMatrix3fv(this.u.point.toClip, false, toClip);
@@ -389,12 +391,16 @@ export class Renderer {
     gl.bindVertexArray(null);
   }
 
+  /** Device pixels per CSS pixel of the canvas in `view`. */
+  private dpr(view: View): number {
+    return this.canvas.width / Math.max(1, view.width);
+  }
+
   /** How this frame's edges and discs are drawn: by WebGL (as what) or on the CPU. */
   private plan(d: Drawing, view: View): DrawPlan {
     const scale = view.scale;
-    const dpr = this.canvas.width / Math.max(1, view.width);
     const thinEdges = this.maxEdgeRadius * scale <= LINE_RADIUS_PX;
-    const discPx = 2 * Math.max(this.maxRadius, MIN_RADIUS_PX / scale) * scale * dpr;
+    const discPx = 2 * Math.max(this.maxRadius, MIN_RADIUS_PX / scale) * scale * this.dpr(view);
     const edgeCount = d.edges.length / 2;
     const cpu = chooseRaster(this.rasterMode, this.software,
       (thinEdges ? edgeCount : 0) + (discPx <= CPU_DISC_DIAMETER_PX ? d.n : 0));
@@ -406,35 +412,10 @@ export class Renderer {
     };
   }
 
-  /**
-   * The whole picture drawn on the CPU and put on the CPU canvas: background
-   * and halfplanes (kept from the last frame while the view stays), paths,
-   * thin edges, small discs.
-   */
+  /** The whole picture drawn on the CPU (see paintLayer) and put on the CPU canvas. */
   private drawCpuCanvas(d: Drawing, positions: Float32Array, view: View, paths: Float32Array[], edges: boolean): void {
-    const layer = this.layer;
-    const tf = this.layerTransform(view);
-    const dpr = this.canvas.width / Math.max(1, view.width);
-    this.resizeLayer();
-    const key = `${tf.ox}|${tf.oy}|${tf.s}|${layer.width}|${layer.height}|${dpr}`;
-    if (this.backdropOf !== d || this.backdropKey !== key) {
-      layer.clear(packColors(Float32Array.from(d.background), 1)[0]!);
-      for (const h of d.halfplanes) {
-        layer.halfplane(h.px, h.py, h.nx, h.ny, packColors(Float32Array.from(h.color), 1)[0]!, HALFPLANE_TINT, HALFPLANE_LINE_PX * dpr, tf);
-      }
-      this.backdrop = layer.pixels.slice();
-      this.backdropOf = d;
-      this.backdropKey = key;
-    } else {
-      layer.pixels.set(this.backdrop);
-    }
-    paths.forEach((points, k) => {
-      const count = points.length >> 1;
-      layer.lines(points, stripEdges(count), new Uint32Array(Math.max(0, count - 1)).fill(packColors(Float32Array.from(d.paths[k]?.color ?? [0, 0, 0]), 1)[0]!), tf);
-    });
     const xy = positions.subarray(0, Math.min(positions.length, 2 * d.n));
-    if (edges) layer.lines(xy, d.edges, this.packedEdgeColors, tf);
-    layer.discs(xy, d.radii, this.packedColors, MIN_RADIUS_PX * dpr, tf);
+    const layer = this.paintLayer(d, xy, view, paths, edges, true, true);
     if (!this.cpuImage || this.cpuImage.width !== layer.width || this.cpuImage.height !== layer.height) {
       // The layer's pixels are opaque here, so premultiplied and straight RGBA are the same bytes.
       this.cpuImage = new ImageData(new Uint8ClampedArray(layer.bytes.buffer), layer.width, layer.height);
@@ -442,39 +423,55 @@ export class Renderer {
     this.cpuCtx!.putImageData(this.cpuImage, 0, 0);
   }
 
-  /** Scene to device pixels of the layer, for `view`. */
-  private layerTransform(view: View): PixelTransform {
-    const w = this.canvas.width;
-    const h = this.canvas.height;
-    const s = view.scale * (w / Math.max(1, view.width));
-    return { ox: w / 2 - view.cx * s, oy: h / 2 + view.cy * s, s };
-  }
-
-  /** The pixel layer at the canvas's size (a new size drops what was made of the old memory). */
-  private resizeLayer(): void {
-    const w = this.canvas.width;
-    const h = this.canvas.height;
-    if (this.layer.width === w && this.layer.height === h) return;
-    this.layer.resize(w, h);
-    this.cpuImage = null;
-    this.backdropOf = null;
-  }
-
-  /** The pixel layer cleared to transparent with thin edges and/or small discs drawn into it. */
-  private fillLayer(d: Drawing, xy: Float32Array, view: View, edges: boolean, discs: boolean): PixelLayer {
+  /**
+   * The pixel layer at the canvas's size with, in this order: with `opaque`
+   * the background and halfplanes (kept from the last frame while the view
+   * stays), else transparency; the `paths`; thin edges; small discs.
+   */
+  private paintLayer(d: Drawing, xy: Float32Array, view: View, paths: Float32Array[], edges: boolean, discs: boolean, opaque: boolean): PixelLayer {
     const layer = this.layer;
-    const tf = this.layerTransform(view);
-    this.resizeLayer();
-    layer.clear(0);
+    const w = this.canvas.width;
+    const h = this.canvas.height;
+    const dpr = this.dpr(view);
+    const s = view.scale * dpr;
+    const tf = { ox: w / 2 - view.cx * s, oy: h / 2 + view.cy * s, s };
+    if (layer.width !== w || layer.height !== h) {
+      layer.resize(w, h);
+      this.cpuImage = null; // both were made of the old memory
+      this.backdropOf = null;
+    }
+    if (opaque) this.paintBackdrop(d, tf, dpr);
+    else layer.clear(0);
+    paths.forEach((points, k) => {
+      const count = points.length >> 1;
+      const color = this.packedPathColors[k] ?? 0xff000000; // opaque black, as WebGL draws a path without one
+      layer.lines(points, stripEdges(count), new Uint32Array(Math.max(0, count - 1)).fill(color), tf);
+    });
     if (edges) layer.lines(xy, d.edges, this.packedEdgeColors, tf);
-    if (discs) layer.discs(xy, d.radii, this.packedColors, MIN_RADIUS_PX * (this.canvas.width / Math.max(1, view.width)), tf);
+    if (discs) layer.discs(xy, d.radii, this.packedColors, MIN_RADIUS_PX * dpr, tf);
     return layer;
   }
 
-  /** Thin edges and/or small discs drawn on the CPU into the pixel layer, laid over the canvas. */
-  private drawLayer(d: Drawing, xy: Float32Array, view: View, edges: boolean, discs: boolean): void {
+  /** The background and halfplanes into the layer: drawn again only when the drawing or the view changed. */
+  private paintBackdrop(d: Drawing, tf: PixelTransform, dpr: number): void {
+    const layer = this.layer;
+    const key = `${tf.ox}|${tf.oy}|${tf.s}|${layer.width}|${layer.height}|${dpr}`;
+    if (this.backdropOf === d && this.backdropKey === key) {
+      layer.pixels.set(this.backdrop);
+      return;
+    }
+    layer.clear(packColors(Float32Array.from(d.background), 1)[0]!);
+    for (const h of d.halfplanes) {
+      layer.halfplane(h.px, h.py, h.nx, h.ny, packColors(Float32Array.from(h.color), 1)[0]!, HALFPLANE_TINT, HALFPLANE_LINE_PX * dpr, tf);
+    }
+    this.backdrop = layer.pixels.slice();
+    this.backdropOf = d;
+    this.backdropKey = key;
+  }
+
+  /** The pixel layer uploaded as one texture and laid (premultiplied) over the WebGL drawing. */
+  private drawLayer(layer: PixelLayer): void {
     const gl = this.gl;
-    const layer = this.fillLayer(d, xy, view, edges, discs);
     const w = layer.width;
     const h = layer.height;
     gl.activeTexture(gl.TEXTURE1);
