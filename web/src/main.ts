@@ -95,7 +95,7 @@ class App {
     });
     this.playback = new Playback({ send: (m) => void this.connection.send(m) });
     this.forms = new BuilderForms($("#builder"), this.editor, () => this.info, () => (this.fitPending = true),
-      (text) => ($("#canvas-hint").textContent = text));
+      (text) => this.hint(text));
     this.tools = new CanvasTools(this.overlay, this.editor, {
       view: this.view,
       positions: () => this.shownPositions(),
@@ -103,7 +103,7 @@ class App {
       beforeEdit: () => this.rewindForEdit(),
       // The animation loop redraws whenever the view, the frame or a gesture changed.
       redraw: () => undefined,
-      status: (text) => ($("#canvas-hint").textContent = text),
+      status: (text) => this.hint(text),
     });
     this.controls = new Controls(this.playback, this.store, this.view, { redraw: () => undefined, fit: () => this.fit(), finished: () => this.finished() }, () => this.editor.scene.duration);
     this.strainBar = new StrainBar();
@@ -353,7 +353,12 @@ class App {
   /** Undo (or redo) an edit of the scene; the simulation starts again from the result. */
   private undo(redo: boolean): void {
     const done = redo ? this.editor.redo() : this.editor.undo();
-    $("#canvas-hint").textContent = done ? (redo ? "Redone." : "Undone.") : `Nothing to ${redo ? "redo" : "undo"}.`;
+    this.hint(done ? (redo ? "Redone." : "Undone.") : `Nothing to ${redo ? "redo" : "undo"}.`);
+  }
+
+  /** A line under the canvas saying what the last action did. */
+  private hint(text: string): void {
+    $("#canvas-hint").textContent = text;
   }
 
   private updateUndoButtons(): void {
@@ -419,7 +424,7 @@ class App {
       }
       this.sceneName = saved;
       $("#scene-name").textContent = saved;
-      $("#canvas-hint").textContent = `Saved ${saved}.`;
+      this.hint(`Saved ${saved}.`);
       await this.refreshPicker(saved);
     } catch (err) {
       this.showProblems(err instanceof ProblemsError ? err.problems.map(describeProblem) : [String(err)], "Not saved");
@@ -613,7 +618,7 @@ class App {
     this.draw();
     // A film of the run ends with it.
     if (this.recorder && !this.playback.playing && this.finished()) void this.toggleWebm();
-    if (!this.playback.playing || now - this.lastUiUpdate >= PLAYING_UI_MS || now < this.lastUiUpdate) {
+    if (!this.playback.playing || now - this.lastUiUpdate >= PLAYING_UI_MS) {
       this.lastUiUpdate = now;
       this.controls.update();
       this.strainBar.update(this.hasTriangles() && !this.editing(), this.strainRange());

@@ -154,7 +154,7 @@ describe("SceneEditor", () => {
     // Edge 0 (0-1) with its spring, and the gravity between 0 and 2.
     expect(removed).toEqual({ edges: 1, forces: 2 });
     expect(describeRemoval("particle 0", removed)).toBe("Deleted particle 0, with the 1 edge and 2 forces that used it.");
-    expect(describeRemoval("edge 3", { edges: 1, forces: 0 }, true)).toBe("Deleted edge 3.");
+    expect(describeRemoval("edge 3", { edges: 0, forces: 0 })).toBe("Deleted edge 3.");
     const sc = ed.scene;
     expect(sc.particles.map((p) => p.py)).toEqual([0, 3]);
     expect(sc.edges).toEqual([{ i: 0, j: 1, radius: 0.015 }]);

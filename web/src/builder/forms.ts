@@ -222,7 +222,7 @@ export class BuilderForms {
     const { start, end, pager } = this.paged("edges", es.length);
     const rows = es.slice(start, end).map((_, j) => {
       const k = start + j;
-      return h("tr", {}, h("td", { class: "index" }, String(k)), h("td", {}, this.input(`edges.${k}.i`, `edge ${k} i`, "first particle")), h("td", {}, this.input(`edges.${k}.j`, `edge ${k} j`, "second particle")), h("td", {}, this.input(`edges.${k}.radius`, `edge ${k} radius`, "radius (>= 0)")), h("td", {}, this.deleteButton(`delete edge ${k}`, () => this.status(describeRemoval(`edge ${k}`, this.editor.deleteEdge(k), true)))));
+      return h("tr", {}, h("td", { class: "index" }, String(k)), h("td", {}, this.input(`edges.${k}.i`, `edge ${k} i`, "first particle")), h("td", {}, this.input(`edges.${k}.j`, `edge ${k} j`, "second particle")), h("td", {}, this.input(`edges.${k}.radius`, `edge ${k} radius`, "radius (>= 0)")), h("td", {}, this.deleteButton(`delete edge ${k}`, () => this.status(describeRemoval(`edge ${k}`, this.editor.deleteEdge(k))))));
     });
     return h(
       "div",

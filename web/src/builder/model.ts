@@ -51,10 +51,10 @@ export interface Removed {
   forces: number;
 }
 
-/** "Deleted particle 3, with 2 edges and 2 forces on it." */
-export function describeRemoval(what: string, r: Removed, ownEdge = false): string {
+/** "Deleted particle 3, with the 2 edges and 2 forces that used it." */
+export function describeRemoval(what: string, r: Removed): string {
   const parts: string[] = [];
-  if (!ownEdge && r.edges > 0) parts.push(`${r.edges} edge${r.edges === 1 ? "" : "s"}`);
+  if (r.edges > 0) parts.push(`${r.edges} edge${r.edges === 1 ? "" : "s"}`);
   if (r.forces > 0) parts.push(`${r.forces} force${r.forces === 1 ? "" : "s"}`);
   return parts.length ? `Deleted ${what}, with the ${parts.join(" and ")} that used it.` : `Deleted ${what}.`;
 }
@@ -419,7 +419,7 @@ export class SceneEditor {
     this.forgetErrors("edges.");
     this.forgetErrors("forces.");
     this.changed(true);
-    return { edges: 1, forces: forcesBefore - this.scene.forces.length };
+    return { edges: 0, forces: forcesBefore - this.scene.forces.length };
   }
 
   /** Remove edge k, the forces acting along it and its colour; later edge indices move down. */

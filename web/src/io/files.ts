@@ -72,7 +72,7 @@ async function problemsOf(response: Response): Promise<ProblemsError> {
 
 export async function parseFile(file: File): Promise<Scene> {
   const format = formatOf(file.name);
-  if (!format) throw new ProblemsError([{ kind: "scene", index: null, attribute: null, line: null, message: `${file.name}: expected a .xml or .json scene file` }]);
+  if (!format) throw new ProblemsError([sceneProblem(`${file.name}: expected a .xml or .json scene file`)]);
   const text = await file.text();
   const response = await serverFetch("api/parse", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify({ text, format, filename: file.name }) });
   if (!response.ok) throw await problemsOf(response);
