@@ -37,7 +37,7 @@ from fosssim.demos import cloth  # noqa: E402
 from fosssim.io.json import scene_to_dict  # noqa: E402
 from fosssim.scene import Halfplane, ParticlePath  # noqa: E402
 from fosssim.server import protocol as P  # noqa: E402
-from fosssim.server.session import LocalStepper  # noqa: E402
+from fosssim.server.stepping import LocalStepper  # noqa: E402
 
 
 def percentile(xs: list[float], q: float) -> float:

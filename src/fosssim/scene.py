@@ -15,9 +15,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+if TYPE_CHECKING:
+    from fosssim.catalogue import Catalogue
 
 __all__ = [
     "Particle",
@@ -87,7 +90,7 @@ class Halfplane(_Model):
 class ForceSpec(BaseModel):
     """One force instance: ``type`` is its XML element name; its parameters follow.
 
-    The parameters (``edge``, ``k``, ``l0``...) are those the force registry
+    The parameters (``edge``, ``k``, ``l0``...) are those the catalogue
     declares for the type; they are validated by :func:`check`, not here, so
     that forces registered at run time need no schema change.
     """
@@ -251,9 +254,14 @@ _OTHER_THEMES = {
 }
 
 
-def check(scene: Scene) -> list[Problem]:
-    """Every rule a scene must meet before it is simulated; empty when it is fine."""
-    from fosssim import registry  # late: the registry imports the force modules
+def check(scene: Scene, catalogue: Catalogue | None = None) -> list[Problem]:
+    """Every rule a scene must meet before it is simulated; empty when it is fine.
+
+    Force and integrator names are looked up in ``catalogue`` (default:
+    ``fosssim.catalogue.default()``, the built-ins under this process's user layer).
+    """
+    from fosssim import catalogue as cat  # late: the catalogue imports the force modules
+    known = catalogue if catalogue is not None else cat.default()
 
     out: list[Problem] = []
 
@@ -270,9 +278,9 @@ def check(scene: Scene) -> list[Problem]:
                 " only particle-system scenes run")
 
     integ = scene.integrator
-    if integ.type not in registry.integrator_names():
+    if integ.type not in known.integrator_names():
         bad("integrator", None, "type", f"unknown integrator '{integ.type}'; expected one of "
-            + ", ".join(registry.integrator_names()))
+            + ", ".join(known.integrator_names()))
     if not (math.isfinite(integ.dt) and integ.dt > 0):
         bad("integrator", None, "dt", f"dt must be a positive number, got {integ.dt!r}")
     if not (math.isfinite(scene.duration) and scene.duration >= 0):
@@ -317,10 +325,10 @@ def check(scene: Scene) -> list[Problem]:
     for f in scene.forces:
         k = per_type.get(f.type, 0)
         per_type[f.type] = k + 1
-        cls = registry.force_class(f.type)
+        cls = known.force_class(f.type)
         if cls is None:
             bad(f.type, k, None, "unknown force; expected one of "
-                + ", ".join(registry.force_names()))
+                + ", ".join(known.force_names()))
             continue
         out.extend(cls.check_params(f.params, k, counts, scene))
 
@@ -350,9 +358,9 @@ def check(scene: Scene) -> list[Problem]:
     return out
 
 
-def validate(scene: Scene) -> Scene:
+def validate(scene: Scene, catalogue: Catalogue | None = None) -> Scene:
     """Return ``scene`` unchanged, or raise :class:`SceneError` with every problem."""
-    problems = check(scene)
+    problems = check(scene, catalogue)
     if problems:
         raise SceneError(problems)
     return scene

@@ -13,7 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from fosssim import collisions, registry
+from fosssim import collisions
+from fosssim.catalogue import Catalogue
 from fosssim.impulse import Impulse
 from fosssim.scene import Scene
 from fosssim.system import System
@@ -35,16 +36,21 @@ class Frame:
 
 
 class Simulation:
-    """Steps a scene with its integrator and collision handling."""
+    """Steps a scene with its integrator and collision handling.
 
-    def __init__(self, scene: Scene | System):
-        self.system = scene if isinstance(scene, System) else System(scene)
+    ``catalogue`` (for a Scene) says where its force types and integrator come from;
+    default: ``fosssim.catalogue.default()``, the built-ins under this process's
+    user registrations.
+    """
+
+    def __init__(self, scene: Scene | System, catalogue: Catalogue | None = None):
+        self.system = scene if isinstance(scene, System) else System(scene, catalogue)
         if self.system.scene is None:
             raise ValueError("a Simulation needs a System built from a Scene "
                              "(System.from_arrays systems are stepped with an integrator directly)")
         self.scene: Scene = self.system.scene
         self.dt: float = self.scene.integrator.dt
-        self.integrate = registry.integrator(self.scene.integrator.type)
+        self.integrate = self.system.catalogue.integrator(self.scene.integrator.type)
         self.collisions = collisions.handler_for(self.system)
         self.x: FloatArray = self.system.x0.copy()
         self.v: FloatArray = self.system.v0.copy()

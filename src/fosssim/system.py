@@ -15,7 +15,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from fosssim import registry
+from fosssim import catalogue as cat
+from fosssim.catalogue import Catalogue
 from fosssim.forces.base import Force
 from fosssim.scene import Scene, validate
 from fosssim.sparse import Assembler, Triplets
@@ -26,11 +27,17 @@ FloatArray = NDArray[np.float64]
 
 
 class System:
-    """Arrays of a scene and its forces; stateless (x and v are passed in)."""
+    """Arrays of a scene and its forces; stateless (x and v are passed in).
 
-    def __init__(self, scene: Scene, *, checked: bool = False):
+    ``catalogue`` says which class each force type is (default:
+    ``fosssim.catalogue.default()``); it is kept, for the integrator's lookup.
+    """
+
+    def __init__(self, scene: Scene, catalogue: Catalogue | None = None, *,
+                 checked: bool = False):
+        self.catalogue: Catalogue = catalogue if catalogue is not None else cat.default()
         if not checked:
-            validate(scene)
+            validate(scene, self.catalogue)
         self.scene: Scene | None = scene
         ps = scene.particles
         self._set_arrays(
@@ -60,6 +67,7 @@ class System:
         """
         self = cls.__new__(cls)
         self.scene = None
+        self.catalogue = cat.default()
         n = len(m)
         self._set_arrays(x=np.asarray(x, dtype=np.float64), v=np.asarray(v, dtype=np.float64),
                          m=np.asarray(m, dtype=np.float64),
@@ -96,7 +104,7 @@ class System:
             groups[f.type].append(f.params)
         forces: list[Force] = []
         for name, instances in groups.items():
-            cls = registry.force_class(name)
+            cls = self.catalogue.force_class(name)
             assert cls is not None  # validated
             forces.append(cls(instances, self))
         forces.extend(collisions.forces_for(self))

@@ -11,7 +11,7 @@ from typing import Any
 import pytest
 from starlette.testclient import TestClient
 
-from fosssim import registry
+from fosssim.catalogue import Catalogue
 from fosssim.demos import DEMOS, load_demo
 from fosssim.io import load_scene, save_scene
 from fosssim.io.json import scene_from_dict, scene_to_dict
@@ -28,11 +28,11 @@ def spring() -> dict[str, Any]:
 def test_info_describes_every_force_and_integrator(client: TestClient, workspace: Path) -> None:
     info = client.get("/api/info").json()
     assert info["workspace"] == str(workspace.resolve())
-    assert [f["type"] for f in info["forces"]] == registry.force_names()
+    assert [f["type"] for f in info["forces"]] == Catalogue.builtin().force_names()
     spring_force = next(f for f in info["forces"] if f["type"] == "springforce")
     assert {p["name"] for p in spring_force["params"]} >= {"edge", "k", "l0", "b"}
     assert next(p for p in spring_force["params"] if p["name"] == "edge")["kind"] == "edge"
-    assert info["integrators"] == registry.integrator_names()
+    assert info["integrators"] == Catalogue.builtin().integrator_names()
     assert "symplectic-euler" in info["integrators"] and "none" in info["collision_types"]
 
 

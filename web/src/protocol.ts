@@ -24,8 +24,106 @@ export const RATE_MAX = 240.0;
 export const RATE_DEFAULT = 60.0;
 export const MESH_SHAPES = ["rectangle", "disc", "polygon", "rod"];
 export const MESH_SIDES = ["left", "right", "top", "bottom"];
+export const CODE_MAX_CHARS = 200000;
+export const CODE_SUFFIX = ".py";
 
 // ---- models
+
+/** Finite-difference checks of every force's gradient and Hessians at the current state. */
+export interface CheckDerivativesMessage {
+  type: "check_derivatives";
+}
+
+/** The user's code failed or hit a limit; frames sent before it are kept. */
+export interface CodeErrorMessage {
+  type: "code_error";
+  problem: CodeProblem;
+}
+
+/** ``GET /api/code/{name}``, and the body of ``PUT /api/code/{name}``. */
+export interface CodeFile {
+  name: string;
+  source: string;
+  /** PUT: replace a file of that name (else 412) */
+  overwrite: boolean;
+}
+
+/** ``GET /api/code``: the workspace's .py files. */
+export interface CodeFilesResponse {
+  files: string[];
+}
+
+/** The user's module ran; what it added (the builder offers its forces). */
+export interface CodeLoadedMessage {
+  type: "code_loaded";
+  /** the force types the code defines */
+  forces: ForceType[];
+  /** the integrator names the code defines */
+  integrators: string[];
+  /** built-in names the code replaces */
+  replaced: string[];
+  /** every integrator the session now knows */
+  all_integrators: string[];
+}
+
+/**
+ * Run the user's module in this session's sandbox, in place of the last one.
+ *
+ * Its forces and integrators join the built-ins (and replace those of the same name);
+ * the session's scene is loaded again with them and starts from frame 0, playing if it
+ * was. An empty ``source`` goes back to the built-ins. Answered by ``code_loaded``, or
+ * by ``code_error`` with the previous code and scene left running.
+ */
+export interface CodeMessage {
+  type: "code";
+  source: string;
+  /** the name tracebacks give the module */
+  filename: string;
+}
+
+/** What went wrong in the user's code, or which limit it hit. */
+export interface CodeProblem {
+  /** e.g. "ZeroDivisionError: division by zero", or the limit's text */
+  message: string;
+  /** 1-based line in the user's module */
+  line: number | null;
+  /** 1-based column, for syntax errors */
+  column: number | null;
+  /** innermost last */
+  traceback: TracebackEntry[];
+  limit: "time" | "memory" | "processes" | "file size" | "files" | "network" | "crash" | null;
+  /** what was running: 'loading the code', 'step 12', ... */
+  during: string;
+}
+
+/** One entry where a force's derivative disagrees with its finite difference. */
+export interface DerivativeProblem {
+  /** the force type (XML name) */
+  force: string;
+  /** the instance, counted within its type in file order */
+  instance: number;
+  quantity: "gradient" | "hess_x" | "hess_v";
+  /** degree of freedom: particle row // 2, x if even, y if odd */
+  row: number;
+  /** for Hessians, the column's degree of freedom */
+  col: number | null;
+  /** the finite difference (null: not finite) */
+  expected: number | null;
+  /** what the code computed (null: not finite) */
+  got: number | null;
+  /** |got - expected| relative to the instance's own scale; null where a value is not finite */
+  error: number | null;
+}
+
+/** The result of ``check_derivatives``. */
+export interface DerivativesMessage {
+  type: "derivatives";
+  ok: boolean;
+  /** one line per force type: what was checked */
+  checked: string[];
+  /** the worst entries first */
+  problems: DerivativeProblem[];
+}
 
 /** Something failed (the simulation, or a message the server could not read). */
 export interface ErrorMessage {
@@ -38,6 +136,8 @@ export interface ExportRequest {
   /** SceneJSON; validated by the server */
   scene: Scene;
   format: "xml" | "json";
+  /** force types of the user's code (as in `code_loaded`), accepted as known types: their declared parameters are checked, their own rules in the worker */
+  forces: ForceType[];
 }
 
 /** A force the scene builder can add (``fosssim.Force.describe()``). */
@@ -57,6 +157,9 @@ export interface InfoResponse {
   forces: ForceType[];
   integrators: string[];
   collision_types: string[];
+  /** the module the code editor starts with */
+  code_stub: string;
+  sandbox: SandboxInfo;
 }
 
 /** Replace the session's scene (paused at frame 0), or get ``problems`` and keep the old one. */
@@ -115,6 +218,12 @@ export interface MeshResponse {
   scene: Scene;
 }
 
+/** What the user's code printed (stdout and stderr), in order. */
+export interface OutputMessage {
+  type: "output";
+  text: string;
+}
+
 /** One parameter of a force type (``fosssim.Param.describe()``). */
 export interface ParamInfo {
   name: string;
@@ -130,6 +239,8 @@ export interface ParseRequest {
   text: string;
   format: "xml" | "json";
   filename: string;
+  /** force types of the user's code (as in `code_loaded`), accepted as known types: their declared parameters are checked, their own rules in the worker */
+  forces: ForceType[];
 }
 
 export interface ParseResponse {
@@ -175,6 +286,16 @@ export interface ResetMessage {
   type: "reset";
 }
 
+/** How users' code is run (``fosssim.sandbox.describe()``), as ``fosssim serve`` reports it. */
+export interface SandboxInfo {
+  /** users' code runs in sandboxed worker processes */
+  enabled: boolean;
+  /** the protections in force, one line each */
+  layers: string[];
+  /** protections this machine cannot give, with what is used instead */
+  missing: string[];
+}
+
 /** ``PUT /api/scenes/{name}``. */
 export interface SaveRequest {
   /** SceneJSON; validated by the server */
@@ -182,6 +303,8 @@ export interface SaveRequest {
   format: "xml" | "json";
   /** replace a file of that name; without it an existing file is kept and the answer is 412 */
   overwrite: boolean;
+  /** force types of the user's code (as in `code_loaded`), accepted as known types: their declared parameters are checked, their own rules in the worker */
+  forces: ForceType[];
 }
 
 export interface SaveResponse {
@@ -224,6 +347,14 @@ export interface StepMessage {
   count: number;
 }
 
+/** One frame of the user's code in a traceback (frames of fosssim itself are cut). */
+export interface TracebackEntry {
+  line: number;
+  function: string;
+  /** the source line */
+  text: string;
+}
+
 /** Collision handling. Defaults depend on the type (see ``Collision.defaults``). */
 export interface Collision {
   type: string;
@@ -249,7 +380,7 @@ export interface Edge {
 /**
  * One force instance: ``type`` is its XML element name; its parameters follow.
  *
- * The parameters (``edge``, ``k``, ``l0``...) are those the force registry
+ * The parameters (``edge``, ``k``, ``l0``...) are those the catalogue
  * declares for the type; they are validated by :func:`check`, not here, so
  * that forces registered at run time need no schema change.
  */
@@ -336,10 +467,16 @@ export type ClientMessage =
   | ResetMessage
   | SpeedMessage
   | RateMessage
+  | CodeMessage
+  | CheckDerivativesMessage
 ;
 export type ServerMessage =
   | LoadedMessage
   | ProblemsMessage
   | StateMessage
   | ErrorMessage
+  | CodeLoadedMessage
+  | CodeErrorMessage
+  | OutputMessage
+  | DerivativesMessage
 ;

@@ -9,12 +9,18 @@ import sys
 import threading
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from fosssim.sandbox import Limits
 
 NAME = "serve"
 HELP = "open the simulator in the browser"
 DESCRIPTION = """Start a local web server and open the simulator in the browser: a gallery
-of demo scenes (the first one plays at once), the scene builder, the player and plots.
-With a folder, its .xml and .json scenes are listed too, and saving writes back there."""
+of demo scenes (the first one plays at once), the scene builder, the player and plots,
+and the code editor. With a folder, its .xml and .json scenes and .py modules are listed
+too, and saving writes back there. Users' code runs in sandboxed worker processes; the
+server says at start which protections this machine gives them."""
 EXAMPLES = """examples:
   fosssim serve                      # the demos, on http://127.0.0.1:8765/
   fosssim serve my-scenes/           # also the scenes in my-scenes/ (saved back there)
@@ -33,6 +39,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--host", default="127.0.0.1",
                    help="address to listen on (default 127.0.0.1: this machine only)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser")
+    p.add_argument("--spare-workers", type=int, default=2, metavar="N",
+                   help="sandboxed workers kept started for users' code (default 2)")
+    p.add_argument("--time-limit", type=float, default=None, metavar="SECONDS",
+                   help="wall time users' code may take for one request (default 10)")
+    p.add_argument("--memory-limit", type=int, default=None, metavar="MIB",
+                   help="memory of one worker, in MiB (default 2048)")
 
 
 def _bind(host: str, port: int) -> socket.socket:
@@ -99,17 +111,19 @@ def main(args: argparse.Namespace) -> int:
     # machine OpenBLAS's own threads spin against them (a 20,000-long dot product
     # took 5-7 ms instead of 4 us on two loaded cores).
     threadpool_limits(1, user_api="blas")
-    app = create_app(workspace)
+    limits = _limits(args)
+    app = create_app(workspace, limits=limits, spare_workers=args.spare_workers, prestart=True)
     # Per-message deflate off: compressing float32 frames costs far more than it saves.
     # Scenes arrive as one JSON message: allow big ones (a 10,000-particle cloth is ~4 MB).
     config = uvicorn.Config(app, log_level="warning", ws_per_message_deflate=False,
-                            ws_max_size=256 * 2**20, lifespan="off")
+                            ws_max_size=256 * 2**20, lifespan="on")
     server = uvicorn.Server(config)
     if not (STATIC_DIR / "index.html").is_file():
         print(f"fosssim: warning: the front end is not built ({STATIC_DIR} is missing); "
               "run 'pip install -e .' to build it", file=sys.stderr)
     where = f", workspace {workspace.resolve()}" if workspace is not None else ", demo gallery"
     print(f"fosssim: serving {url}{where} (Ctrl-C stops)", flush=True)
+    _report_sandbox()
     if not args.no_browser:
         threading.Thread(target=_open_when_ready, args=(server, url), daemon=True).start()
     try:
@@ -117,6 +131,31 @@ def main(args: argparse.Namespace) -> int:
     finally:
         sock.close()
     return 0
+
+
+def _limits(args: argparse.Namespace) -> Limits:
+    from fosssim.cli.common import CliError
+    from fosssim.sandbox import Limits
+    changes: dict[str, object] = {}
+    if args.spare_workers < 0 or args.spare_workers > 64:
+        raise CliError(f"--spare-workers must be between 0 and 64, got {args.spare_workers}")
+    if args.time_limit is not None:
+        if not 0 < args.time_limit <= 3600:
+            raise CliError(f"--time-limit must be between 0 and 3600 s, got {args.time_limit}")
+        changes["call_seconds"] = args.time_limit
+    if args.memory_limit is not None:
+        if not 256 <= args.memory_limit <= 1 << 20:
+            raise CliError(f"--memory-limit must be at least 256 MiB, got {args.memory_limit}")
+        changes["memory_bytes"] = args.memory_limit << 20
+    return Limits(**changes)  # type: ignore[arg-type]
+
+
+def _report_sandbox() -> None:
+    from fosssim.sandbox import describe
+    layers, missing = describe()
+    print("fosssim: users' code runs sandboxed: " + "; ".join(layers), flush=True)
+    for m in missing:
+        print(f"fosssim: warning: sandbox without {m}", file=sys.stderr, flush=True)
 
 
 def _open_when_ready(server: object, url: str) -> None:

@@ -1,4 +1,4 @@
-"""Built-in forces. Importing this package registers each under its XML name."""
+"""Built-in forces; ``BUILTIN_FORCES`` is the list ``Catalogue.builtin()`` is made of."""
 
 from fosssim.forces.base import Force, Param
 from fosssim.forces.constant import ConstantForce
@@ -11,7 +11,13 @@ from fosssim.forces.simple_gravity import SimpleGravity
 from fosssim.forces.spring import SpringForce
 from fosssim.forces.vortex import VortexForce
 
+BUILTIN_FORCES: tuple[type[Force], ...] = (
+    SpringForce, SimpleGravity, GravitationalForce, ConstantForce, DragDamping, VortexForce,
+    ElasticBodySpringForce, ElasticBodyBendingForce, ElasticBodyCSTForce,
+)
+
 __all__ = [
+    "BUILTIN_FORCES",
     "Force",
     "Param",
     "SpringForce",

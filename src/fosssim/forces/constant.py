@@ -7,7 +7,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from fosssim.forces.base import FloatArray, Force, Instances, Param
-from fosssim.registry import register_force
 
 if TYPE_CHECKING:
     from fosssim.system import System
@@ -43,7 +42,6 @@ class UniformField(Force):
             grad -= self.w * np.tile(f, self.n)
 
 
-@register_force
 class ConstantForce(UniformField):
     """The same force f on every particle (not mass-scaled): U = -sum_i f . x_i."""
 

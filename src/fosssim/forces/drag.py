@@ -7,14 +7,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from fosssim.forces.base import Instances, FloatArray, Force, Param
-from fosssim.registry import register_force
 from fosssim.sparse import Triplets
 
 if TYPE_CHECKING:
     from fosssim.system import System
 
 
-@register_force
 class DragDamping(Force):
     """F = -b v on every particle (not mass-scaled); dissipative, so no energy."""
 

@@ -22,7 +22,6 @@ import numpy as np
 
 from fosssim.forces.base import FloatArray, Instances, Param, outer, symmetric
 from fosssim.forces.triple import TripleForce
-from fosssim.registry import register_force
 from fosssim.scene import Problem, Scene
 from fosssim.sparse import Triplets
 
@@ -42,7 +41,6 @@ def _angle_hessian(e: FloatArray, ee: FloatArray) -> FloatArray:
     return (_J - 2.0 * outer(_perp(e), e) / ee[:, None, None]) / ee[:, None, None]
 
 
-@register_force
 class ElasticBodyBendingForce(TripleForce):
     """Bending hinge at i2 between edges i1-i2 and i2-i3: W = alpha (theta - theta0)^2 / (2 L)."""
 

@@ -28,7 +28,6 @@ import numpy as np
 
 from fosssim.forces.base import FloatArray, Instances, IntArray, Param, symmetric
 from fosssim.forces.triple import TripleForce
-from fosssim.registry import register_force
 from fosssim.scene import Problem, Scene
 from fosssim.sparse import Triplets
 
@@ -61,7 +60,6 @@ def _rest_param(vertex: int, axis: int) -> Param:
                  doc=f"rest {c} of vertex {vertex} (default: particle i{vertex}'s scene {c})")
 
 
-@register_force
 class ElasticBodyCSTForce(TripleForce):
     """Constant strain triangle (i1, i2, i3) of a linear isotropic material (StVK-like)."""
 

@@ -15,7 +15,6 @@ import numpy as np
 
 from fosssim.forces.base import (EYE2, FloatArray, Force, Instances, IntArray, Param, outer,
                                  pair_blocks, pair_geometry)
-from fosssim.registry import register_force
 from fosssim.scene import Problem, Scene
 from fosssim.sparse import Scatter, Triplets, local_pattern, pair_dofs
 
@@ -23,7 +22,6 @@ if TYPE_CHECKING:
     from fosssim.system import System
 
 
-@register_force
 class ElasticBodySpringForce(Force):
     """Spring between particles i1 and i2: W = alpha/(2 l0) (l - l0)^2."""
 

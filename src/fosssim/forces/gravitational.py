@@ -9,14 +9,12 @@ import numpy as np
 
 from fosssim.forces.base import (EYE2, FloatArray, Force, Instances, IntArray, Param, outer,
                                  pair_blocks, pair_geometry)
-from fosssim.registry import register_force
 from fosssim.sparse import Scatter, Triplets, local_pattern, pair_dofs
 
 if TYPE_CHECKING:
     from fosssim.system import System
 
 
-@register_force
 class GravitationalForce(Force):
     """U = -G m_i m_j / l between particles i and j (no softening)."""
 

@@ -6,13 +6,11 @@ from typing import TYPE_CHECKING
 
 from fosssim.forces.base import FloatArray, Param
 from fosssim.forces.constant import UniformField
-from fosssim.registry import register_force
 
 if TYPE_CHECKING:
     from fosssim.system import System
 
 
-@register_force
 class SimpleGravity(UniformField):
     """Constant acceleration g on every particle: U = -sum_i m_i g . x_i."""
 

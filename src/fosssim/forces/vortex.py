@@ -7,14 +7,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from fosssim.forces.base import Instances, FloatArray, Force, Param, pair_geometry
-from fosssim.registry import register_force
 from fosssim.sparse import Scatter
 
 if TYPE_CHECKING:
     from fosssim.system import System
 
 
-@register_force
 class VortexForce(Force):
     """F_j = kvc/l^2 (kbs perp(n) - (v_j - v_i)), F_i = -F_j. No energy, no Hessian."""
 

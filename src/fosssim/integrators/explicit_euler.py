@@ -4,14 +4,11 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from fosssim.registry import register_integrator
-
 if TYPE_CHECKING:
-    from fosssim.registry import FloatArray
+    from fosssim.catalogue import FloatArray
     from fosssim.system import System
 
 
-@register_integrator("explicit-euler")
 def explicit_euler(system: System, x: FloatArray, v: FloatArray,
                    dt: float) -> tuple[FloatArray, FloatArray]:
     # 1. forces at the start of the step (fixed particles feel none)

@@ -7,10 +7,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from fosssim.integrators.common import solve, system_matrix
-from fosssim.registry import register_integrator
 
 if TYPE_CHECKING:
-    from fosssim.registry import FloatArray
+    from fosssim.catalogue import FloatArray
     from fosssim.system import System
 
 TOLERANCE = 1e-9  # on |ddv|_2, as the original
@@ -21,7 +20,6 @@ class NewtonDidNotConverge(RuntimeError):
     """Implicit Euler's Newton iteration did not reach the tolerance."""
 
 
-@register_integrator("implicit-euler")
 def implicit_euler(system: System, x: FloatArray, v: FloatArray,
                    dt: float) -> tuple[FloatArray, FloatArray]:
     # Unknowns: dv, the change of velocity; dx = dt (v + dv) follows from it.

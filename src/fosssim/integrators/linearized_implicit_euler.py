@@ -5,14 +5,12 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from fosssim.integrators.common import solve, system_matrix
-from fosssim.registry import register_integrator
 
 if TYPE_CHECKING:
-    from fosssim.registry import FloatArray
+    from fosssim.catalogue import FloatArray
     from fosssim.system import System
 
 
-@register_integrator("linearized-implicit-euler")
 def linearized_implicit_euler(system: System, x: FloatArray, v: FloatArray,
                               dt: float) -> tuple[FloatArray, FloatArray]:
     # 1. linearize about the explicitly predicted positions, at the old velocity

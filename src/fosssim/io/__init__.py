@@ -3,20 +3,29 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from fosssim.scene import Problem, Scene, SceneError
+
+if TYPE_CHECKING:
+    from fosssim.catalogue import Catalogue
 
 __all__ = ["load_scene", "save_scene"]
 
 
-def load_scene(path: str | Path, warn=None) -> Scene:  # type: ignore[no-untyped-def]
-    """Read a scene by its extension: ``.json`` as JSON, anything else as FOSSSim XML."""
+def load_scene(path: str | Path, warn=None,  # type: ignore[no-untyped-def]
+               catalogue: Catalogue | None = None) -> Scene:
+    """Read a scene by its extension: ``.json`` as JSON, anything else as FOSSSim XML.
+
+    Its force types and integrator are looked up in ``catalogue`` (default:
+    ``fosssim.catalogue.default()``).
+    """
     from fosssim.io import json as sjson
     from fosssim.io import xml as sxml
     p = Path(path)
     if p.suffix.lower() == ".json":
-        return sjson.read_scene_json(p)
-    return sxml.read_scene(p, warn)
+        return sjson.read_scene_json(p, catalogue)
+    return sxml.read_scene(p, warn, catalogue)
 
 
 def save_scene(scene: Scene, path: str | Path) -> None:

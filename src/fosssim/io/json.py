@@ -12,7 +12,8 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from fosssim import registry
+from fosssim import catalogue as cat
+from fosssim.catalogue import Catalogue
 from fosssim.scene import ForceSpec, Problem, Scene, SceneError, check
 
 __all__ = ["scene_to_json", "scene_to_dict", "parse_scene_json", "scene_from_dict",
@@ -46,7 +47,8 @@ def _problem_from_pydantic(err: dict[str, Any], file: str | None) -> Problem:
     return Problem(kind, index, attr, msg, file=file)
 
 
-def scene_from_dict(data: Any, file: str | None = None) -> Scene:
+def scene_from_dict(data: Any, file: str | None = None,
+                    catalogue: Catalogue | None = None) -> Scene:
     """Validate a JSON-decoded scene; raise :class:`SceneError` with every problem."""
     if not isinstance(data, dict):
         raise SceneError(Problem("scene", None, None,
@@ -56,39 +58,41 @@ def scene_from_dict(data: Any, file: str | None = None) -> Scene:
         scene = Scene.model_validate(data)
     except ValidationError as exc:
         raise SceneError([_problem_from_pydantic(e, file) for e in exc.errors()]) from None
-    scene.forces = [_with_defaults(f, scene) for f in scene.forces]
-    problems = check(scene)
+    known = catalogue if catalogue is not None else cat.default()
+    scene.forces = [_with_defaults(f, scene, known) for f in scene.forces]
+    problems = check(scene, known)
     if problems:
         raise SceneError([Problem(p.kind, p.index, p.attribute, p.message, file=file)
                           for p in problems])
     return scene
 
 
-def _with_defaults(f: ForceSpec, scene: Scene) -> ForceSpec:
+def _with_defaults(f: ForceSpec, scene: Scene, known: Catalogue) -> ForceSpec:
     """A force with its missing optional parameters filled in, as the XML reader does."""
-    cls = registry.force_class(f.type)
+    cls = known.force_class(f.type)
     if cls is None:
         return f  # reported by check()
     return ForceSpec(type=f.type, **cls.fill_defaults(f.params, scene))
 
 
-def parse_scene_json(text: str, file: str | None = None) -> Scene:
+def parse_scene_json(text: str, file: str | None = None,
+                     catalogue: Catalogue | None = None) -> Scene:
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise SceneError(Problem("scene", None, None, f"malformed JSON: {exc.msg}",
                                  line=exc.lineno, file=file)) from None
-    return scene_from_dict(data, file)
+    return scene_from_dict(data, file, catalogue)
 
 
-def read_scene_json(path: str | Path) -> Scene:
+def read_scene_json(path: str | Path, catalogue: Catalogue | None = None) -> Scene:
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise SceneError(Problem("scene", None, None, f"cannot read {path}: {exc.strerror}",
                                  file=str(path))) from None
-    return parse_scene_json(text, str(path))
+    return parse_scene_json(text, str(path), catalogue)
 
 
 def write_scene_json(scene: Scene, path: str | Path) -> None:

@@ -16,7 +16,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from fosssim import registry
+from fosssim import catalogue as cat
+from fosssim.catalogue import Catalogue
 from fosssim.scene import (Collision, Color, Edge, ForceSpec, Halfplane,
                            IndexedColor, Integrator, Particle, ParticlePath, Problem, Scene,
                            SceneError, Viewport, check)
@@ -147,8 +148,9 @@ class _Tokens:
 
 
 class _Reader:
-    def __init__(self, file: str, warn: Warn | None):
+    def __init__(self, file: str, warn: Warn | None, catalogue: Catalogue):
         self.file = file
+        self.catalogue = catalogue
         self.problems: list[Problem] = []
         self.warn = warn or (lambda msg: None)
         self.counters: dict[str, int] = {}
@@ -229,14 +231,19 @@ _SINGLETONS = ("duration", "integrator", "maxsimfreq", "description", "viewport"
                "backgroundcolor", "collision", "collisiondetection", "simtype")
 
 
-def parse_scene(text: str, file: str = "<string>", warn: Warn | None = None) -> Scene:
-    """Parse scene XML text; raise :class:`SceneError` naming every problem found."""
+def parse_scene(text: str, file: str = "<string>", warn: Warn | None = None,
+                catalogue: Catalogue | None = None) -> Scene:
+    """Parse scene XML text; raise :class:`SceneError` naming every problem found.
+
+    Force elements are those of ``catalogue`` (default: ``fosssim.catalogue.default()``).
+    """
+    known = catalogue if catalogue is not None else cat.default()
     root, children = _Tokens(text, file).elements()
     if root.name != "scene":
         raise SceneError(Problem(root.name, None, None,
                                  f"the root element must be <scene>, got <{root.name}>",
                                  line=root.line, file=file))
-    r = _Reader(file, warn)
+    r = _Reader(file, warn, known)
     data: dict[str, Any] = {"particles": [], "edges": [], "halfplanes": [], "forces": [],
                             "particlecolors": [], "edgecolors": [], "halfplanecolors": [],
                             "particlepaths": [], "tags": []}
@@ -274,7 +281,7 @@ def parse_scene(text: str, file: str = "<string>", warn: Warn | None = None) -> 
         elif name == "scenetag":
             r.index(e)
             data["tags"].append(r.text(e, None, "tag", ""))
-        elif registry.force_class(name) is not None:
+        elif known.force_class(name) is not None:
             forces.append((e, r.index(e)))  # type: ignore[arg-type]
         else:
             theme = next((t for p, t in _OTHER_THEME_PREFIXES.items() if name.startswith(p)), None)
@@ -293,7 +300,7 @@ def parse_scene(text: str, file: str = "<string>", warn: Warn | None = None) -> 
     # The rules the scene breaks are reported with what could not be read, at once; a rule
     # about a value that could not be read (it stands in as NaN or -1) would only repeat it.
     unread = {(p.kind, p.index, p.attribute) for p in r.problems}
-    problems = [_locate(r, p) for p in check(scene) if (p.kind, p.index, p.attribute) not in unread]
+    problems = [_locate(r, p) for p in check(scene, known) if (p.kind, p.index, p.attribute) not in unread]
     if r.problems or problems:
         raise SceneError(r.problems + problems)
     return scene
@@ -329,7 +336,7 @@ def _read_singleton(r: _Reader, e: Element, data: dict[str, Any]) -> None:
 
 
 def _read_force(r: _Reader, e: Element, k: int, scene: Scene) -> ForceSpec:
-    cls = registry.force_class(e.name)
+    cls = r.catalogue.force_class(e.name)
     assert cls is not None
     params: dict[str, Any] = {}
     known = {p.name for p in cls.params}
@@ -357,7 +364,8 @@ def _locate(r: _Reader, p: Problem) -> Problem:
     return Problem(p.kind, p.index, p.attribute, p.message, line=line, file=r.file)
 
 
-def read_scene(path: str | Path, warn: Warn | None = None) -> Scene:
+def read_scene(path: str | Path, warn: Warn | None = None,
+               catalogue: Catalogue | None = None) -> Scene:
     """Read a scene file; raise :class:`SceneError` (naming the file) on any problem."""
     path = Path(path)
     try:
@@ -369,7 +377,7 @@ def read_scene(path: str | Path, warn: Warn | None = None) -> Scene:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
         text = raw.decode("latin-1")
-    return parse_scene(text, str(path), warn)
+    return parse_scene(text, str(path), warn, catalogue)
 
 
 # --------------------------------------------------------------------------------------

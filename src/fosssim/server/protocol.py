@@ -23,8 +23,12 @@ from fosssim.scene import Scene
 __all__ = [
     "WS_PATH", "FRAME_KIND_POSITIONS", "FRAME_HEADER_FORMAT", "FRAME_HEADER_BYTES",
     "FRAME_OFFSETS", "STEPS_PER_FRAME_MAX", "RATE_MIN", "RATE_MAX", "RATE_DEFAULT",
-    "STEP_COUNT_MAX", "MESH_SHAPES", "MESH_SIDES",
-    "Problem", "ParamInfo", "ForceType", "InfoResponse", "SceneSummary", "ScenesResponse",
+    "STEP_COUNT_MAX", "MESH_SHAPES", "MESH_SIDES", "CODE_MAX_CHARS", "CODE_SUFFIX",
+    "LIMIT_KINDS",
+    "Problem", "ParamInfo", "ForceType", "SandboxInfo", "InfoResponse", "CodeFilesResponse",
+    "CodeFile", "CodeMessage", "CheckDerivativesMessage", "TracebackEntry", "CodeProblem",
+    "CodeLoadedMessage", "CodeErrorMessage", "OutputMessage", "DerivativeProblem",
+    "DerivativesMessage", "SceneSummary", "ScenesResponse",
     "SceneResponse", "ProblemsResponse", "SaveRequest", "SaveResponse", "ParseRequest",
     "ParseResponse", "ExportRequest", "MeshRequest", "MeshResponse",
     "LoadMessage", "PlayMessage", "PauseMessage", "StepMessage", "ResetMessage",
@@ -60,6 +64,10 @@ STEP_COUNT_MAX = 100_000
 RATE_MIN = 0.1      # frames per second while playing
 RATE_MAX = 240.0
 RATE_DEFAULT = 60.0
+
+CODE_MAX_CHARS = 200_000   # a user's module, in characters
+CODE_SUFFIX = ".py"
+LIMIT_KINDS = ("time", "memory", "processes", "file size", "files", "network", "crash")
 
 MESH_SHAPES = ("rectangle", "disc", "polygon", "rod")
 MESH_SIDES = ("left", "right", "top", "bottom")
@@ -98,6 +106,9 @@ class Problem(_Message):
 # ---------------------------------------------------------------------------
 # HTTP
 
+_USER_FORCES = ("force types of the user's code (as in `code_loaded`), accepted as known "
+                "types: their declared parameters are checked, their own rules in the worker")
+
 
 class ParamInfo(_Message):
     """One parameter of a force type (``fosssim.Param.describe()``)."""
@@ -121,6 +132,15 @@ class ForceType(_Message):
     has_hess_v: bool
 
 
+class SandboxInfo(_Message):
+    """How users' code is run (``fosssim.sandbox.describe()``), as ``fosssim serve`` reports it."""
+
+    enabled: bool = Field(description="users' code runs in sandboxed worker processes")
+    layers: list[str] = Field(description="the protections in force, one line each")
+    missing: list[str] = Field(description="protections this machine cannot give, with what "
+                               "is used instead")
+
+
 class InfoResponse(_Message):
     """``GET /api/info``."""
 
@@ -129,6 +149,9 @@ class InfoResponse(_Message):
     forces: list[ForceType]
     integrators: list[str]
     collision_types: list[str]
+    code_stub: str = Field("", description="the module the code editor starts with")
+    sandbox: SandboxInfo
+
 
 
 class SceneSummary(_Message):
@@ -163,6 +186,7 @@ class SaveRequest(_Message):
     format: Literal["xml", "json"] = "json"
     overwrite: bool = Field(False, description="replace a file of that name; without it an "
                             "existing file is kept and the answer is 412")
+    forces: list[ForceType] = Field(default_factory=list, description=_USER_FORCES)
 
 
 class SaveResponse(_Message):
@@ -175,6 +199,7 @@ class ParseRequest(_Message):
     text: str
     format: Literal["xml", "json"]
     filename: str = ""
+    forces: list[ForceType] = Field(default_factory=list, description=_USER_FORCES)
 
 
 class ParseResponse(_Message):
@@ -186,6 +211,21 @@ class ExportRequest(_Message):
 
     scene: dict[str, Any] = Field(description="SceneJSON; validated by the server", json_schema_extra={"tsType": "Scene"})
     format: Literal["xml", "json"]
+    forces: list[ForceType] = Field(default_factory=list, description=_USER_FORCES)
+
+
+class CodeFilesResponse(_Message):
+    """``GET /api/code``: the workspace's .py files."""
+
+    files: list[str]
+
+
+class CodeFile(_Message):
+    """``GET /api/code/{name}``, and the body of ``PUT /api/code/{name}``."""
+
+    name: str = ""
+    source: str = Field(max_length=CODE_MAX_CHARS)
+    overwrite: bool = Field(True, description="PUT: replace a file of that name (else 412)")
 
 
 class MeshRequest(_Message):
@@ -270,9 +310,29 @@ class RateMessage(_Message):
     fps: float = Field(ge=RATE_MIN, le=RATE_MAX)
 
 
+class CodeMessage(_Message):
+    """Run the user's module in this session's sandbox, in place of the last one.
+
+    Its forces and integrators join the built-ins (and replace those of the same name);
+    the session's scene is loaded again with them and starts from frame 0, playing if it
+    was. An empty ``source`` goes back to the built-ins. Answered by ``code_loaded``, or
+    by ``code_error`` with the previous code and scene left running.
+    """
+
+    type: Literal["code"]
+    source: str = Field(max_length=CODE_MAX_CHARS)
+    filename: str = Field("user.py", description="the name tracebacks give the module")
+
+
+class CheckDerivativesMessage(_Message):
+    """Finite-difference checks of every force's gradient and Hessians at the current state."""
+
+    type: Literal["check_derivatives"]
+
+
 ClientMessage = Annotated[
     Union[LoadMessage, PlayMessage, PauseMessage, StepMessage, ResetMessage, SpeedMessage,
-          RateMessage],
+          RateMessage, CodeMessage, CheckDerivativesMessage],
     Field(discriminator="type"),
 ]
 
@@ -318,23 +378,95 @@ class ErrorMessage(_Message):
     message: str
 
 
+class TracebackEntry(_Message):
+    """One frame of the user's code in a traceback (frames of fosssim itself are cut)."""
+
+    line: int
+    function: str
+    text: str = Field("", description="the source line")
+
+
+class CodeProblem(_Message):
+    """What went wrong in the user's code, or which limit it hit."""
+
+    message: str = Field(description="e.g. \"ZeroDivisionError: division by zero\", or the limit's text")
+    line: int | None = Field(None, description="1-based line in the user's module")
+    column: int | None = Field(None, description="1-based column, for syntax errors")
+    traceback: list[TracebackEntry] = Field(default_factory=list,
+                                            description="innermost last")
+    limit: Literal["time", "memory", "processes", "file size", "files", "network",
+                   "crash"] | None = None
+    during: str = Field("", description="what was running: 'loading the code', 'step 12', ...")
+
+
+class CodeLoadedMessage(_Message):
+    """The user's module ran; what it added (the builder offers its forces)."""
+
+    type: Literal["code_loaded"] = "code_loaded"
+    forces: list[ForceType] = Field(description="the force types the code defines")
+    integrators: list[str] = Field(description="the integrator names the code defines")
+    replaced: list[str] = Field(description="built-in names the code replaces")
+    all_integrators: list[str] = Field(description="every integrator the session now knows")
+
+
+class CodeErrorMessage(_Message):
+    """The user's code failed or hit a limit; frames sent before it are kept."""
+
+    type: Literal["code_error"] = "code_error"
+    problem: CodeProblem
+
+
+class OutputMessage(_Message):
+    """What the user's code printed (stdout and stderr), in order."""
+
+    type: Literal["output"] = "output"
+    text: str
+
+
+class DerivativeProblem(_Message):
+    """One entry where a force's derivative disagrees with its finite difference."""
+
+    force: str = Field(description="the force type (XML name)")
+    instance: int = Field(description="the instance, counted within its type in file order")
+    quantity: Literal["gradient", "hess_x", "hess_v"]
+    row: int = Field(description="degree of freedom: particle row // 2, x if even, y if odd")
+    col: int | None = Field(None, description="for Hessians, the column's degree of freedom")
+    expected: float | None = Field(description="the finite difference (null: not finite)")
+    got: float | None = Field(description="what the code computed (null: not finite)")
+    error: float | None = Field(description="|got - expected| relative to the instance's own "
+                                "scale; null where a value is not finite")
+
+
+class DerivativesMessage(_Message):
+    """The result of ``check_derivatives``."""
+
+    type: Literal["derivatives"] = "derivatives"
+    ok: bool
+    checked: list[str] = Field(description="one line per force type: what was checked")
+    problems: list[DerivativeProblem] = Field(description="the worst entries first")
+
+
 ServerMessage = Annotated[
-    Union[LoadedMessage, ProblemsMessage, StateMessage, ErrorMessage],
+    Union[LoadedMessage, ProblemsMessage, StateMessage, ErrorMessage, CodeLoadedMessage,
+          CodeErrorMessage, OutputMessage, DerivativesMessage],
     Field(discriminator="type"),
 ]
 
 # What the TypeScript generator writes, in this order.
 SCHEMA_MODELS: list[type[BaseModel]] = [
-    Problem, ParamInfo, ForceType, InfoResponse, SceneSummary, ScenesResponse, SceneResponse,
-    ProblemsResponse, SaveRequest, SaveResponse, ParseRequest, ParseResponse, ExportRequest,
-    MeshRequest, MeshResponse,
+    Problem, ParamInfo, ForceType, SandboxInfo, InfoResponse, SceneSummary, ScenesResponse,
+    SceneResponse, ProblemsResponse, SaveRequest, SaveResponse, ParseRequest, ParseResponse,
+    ExportRequest, CodeFilesResponse, CodeFile, MeshRequest, MeshResponse,
     LoadMessage, PlayMessage, PauseMessage, StepMessage, ResetMessage, SpeedMessage, RateMessage,
-    LoadedMessage, ProblemsMessage, StateMessage, ErrorMessage,
+    CodeMessage, CheckDerivativesMessage,
+    LoadedMessage, ProblemsMessage, StateMessage, ErrorMessage, TracebackEntry, CodeProblem,
+    CodeLoadedMessage, CodeErrorMessage, OutputMessage, DerivativeProblem, DerivativesMessage,
 ]
 SCHEMA_UNIONS: dict[str, list[type[BaseModel]]] = {
     "ClientMessage": [LoadMessage, PlayMessage, PauseMessage, StepMessage, ResetMessage,
-                      SpeedMessage, RateMessage],
-    "ServerMessage": [LoadedMessage, ProblemsMessage, StateMessage, ErrorMessage],
+                      SpeedMessage, RateMessage, CodeMessage, CheckDerivativesMessage],
+    "ServerMessage": [LoadedMessage, ProblemsMessage, StateMessage, ErrorMessage,
+                      CodeLoadedMessage, CodeErrorMessage, OutputMessage, DerivativesMessage],
 }
 SCHEMA_CONSTANTS: dict[str, Any] = {
     "WS_PATH": WS_PATH,
@@ -348,4 +480,6 @@ SCHEMA_CONSTANTS: dict[str, Any] = {
     "RATE_DEFAULT": RATE_DEFAULT,
     "MESH_SHAPES": list(MESH_SHAPES),
     "MESH_SIDES": list(MESH_SIDES),
+    "CODE_MAX_CHARS": CODE_MAX_CHARS,
+    "CODE_SUFFIX": CODE_SUFFIX,
 }

@@ -2,8 +2,15 @@
 
 The session owns a :class:`Stepper` (scene in, frames out) and runs every call
 on it in the session's own worker thread, so the event loop stays free to read
-commands and serve other tabs. Only the stepper touches the simulation; a later
-version can put it in a sandboxed process behind the same four methods.
+commands and serve other tabs. Only the stepper touches the simulation.
+
+Without user code the stepper is a :class:`LocalStepper` over the built-ins.
+A ``code`` message starts the user's module in a sandboxed worker process
+(:class:`~fosssim.sandbox.SandboxRun`, from the server's pool); from then on
+the session's scenes are loaded and stepped there, and this process never
+imports the user's code. A failure of that code, or a limit it hits, is told
+as ``code_error`` after the frames computed before it; the previous code and
+scene stay when new code fails to start.
 
 While playing, the session takes ``steps_per_frame`` steps, sends the frame,
 and waits for the next tick of ``fps``; it stops by itself at the scene's
@@ -19,18 +26,18 @@ import logging
 import time
 from collections.abc import Awaitable, Callable
 from concurrent.futures import ThreadPoolExecutor
-from typing import Protocol, TypeVar
+from typing import Any, TypeVar, assert_never
 
-import numpy as np
 from pydantic import TypeAdapter, ValidationError
 
-from fosssim.forces.elastic_cst import triangle_strain
+from fosssim.catalogue import Catalogue
 from fosssim.io.json import scene_from_dict
+from fosssim.sandbox import CodeFailed, SandboxRun, WorkerPool
 from fosssim.scene import Scene, SceneError
 from fosssim.server import protocol as P
-from fosssim.simulation import Simulation
+from fosssim.server.stepping import LocalStepper, SimulationFailed, Stepper
 
-__all__ = ["Stepper", "LocalStepper", "SimulationFailed", "Session"]
+__all__ = ["Session"]
 
 log = logging.getLogger("fosssim.server")
 T = TypeVar("T")
@@ -39,99 +46,6 @@ _CLIENT = TypeAdapter(P.ClientMessage)
 # A step command sends one frame per step; it is run in batches this long so
 # that frames flow while it runs and a pause is heard between batches.
 _STEP_BATCH = 50
-_FLOAT32_MAX = float(np.finfo(np.float32).max)
-
-
-class SimulationFailed(RuntimeError):
-    """A step could not be taken; the message says why, for the page.
-
-    ``frames`` are those of the steps taken before it, still to be sent.
-    """
-
-    def __init__(self, message: str, frames: list[bytes] | None = None):
-        super().__init__(message)
-        self.frames = frames or []
-
-
-class Stepper(Protocol):
-    """What the session needs of a simulation: scene in, frames out."""
-
-    n: int
-    dt: float
-    num_steps: int
-    step_index: int
-    triangles: list[tuple[int, int, int]]  # CST triangles; frames append their strain
-
-    def advance(self, steps: int, every: int) -> list[bytes]:
-        """Take ``steps`` steps; return a frame after every ``every``-th one (and the last)."""
-        ...
-
-    def frame(self) -> bytes:
-        """The current state as a binary frame (see ``protocol.FRAME_*``)."""
-        ...
-
-    def reset(self) -> None: ...
-
-
-class LocalStepper:
-    """A :class:`~fosssim.simulation.Simulation` run in this process."""
-
-    def __init__(self, scene: Scene):
-        self.sim = Simulation(scene)  # raises SceneError for what it cannot run
-        self.n = self.sim.system.n
-        self.dt = self.sim.dt
-        self.num_steps = self.sim.num_steps
-        tris, _ = triangle_strain(self.sim.system, self.sim.x)
-        self.triangles = [(int(a), int(b), int(c)) for a, b, c in tris.tolist()]
-
-    @property
-    def step_index(self) -> int:
-        return self.sim.step_index
-
-    def frame(self) -> bytes:
-        sim = self.sim
-        with np.errstate(over="ignore", invalid="ignore"):
-            return self._frame(sim)
-
-    def _frame(self, sim: Simulation) -> bytes:
-        p = sim.momentum()
-        head = P.pack_frame_header(sim.step_index, sim.t, sim.kinetic_energy(),
-                                   sim.potential_energy(), float(p[0]), float(p[1]))
-        out = head + sim.x.astype("<f4").tobytes()
-        if self.triangles:  # the page colours each triangle by its strain
-            out += triangle_strain(sim.system, sim.x)[1].astype("<f4").tobytes()
-        return out
-
-    def advance(self, steps: int, every: int) -> list[bytes]:
-        frames: list[bytes] = []
-        try:
-            self._advance(steps, every, frames)
-        except SimulationFailed as exc:
-            exc.frames = frames
-            raise
-        return frames
-
-    def _advance(self, steps: int, every: int, frames: list[bytes]) -> None:
-        for k in range(1, steps + 1):
-            try:
-                # Overflow is found below, after the step, and told to the page once.
-                with np.errstate(over="ignore", invalid="ignore"):
-                    self.sim.step()
-            except SceneError:
-                raise
-            except Exception as exc:  # the integrator's own failure, told to the page
-                raise SimulationFailed(f"step {self.sim.step_index + 1} failed: {exc}") from exc
-            # Frames carry float32: a state past its range is as lost as a NaN.
-            if not (np.abs(self.sim.x).max(initial=0.0) < _FLOAT32_MAX
-                    and np.isfinite(self.sim.v).all()):
-                raise SimulationFailed(
-                    f"the state became infinite or NaN at step {self.sim.step_index} "
-                    f"(t = {self.sim.t:g}); try a smaller dt or another integrator")
-            if k % every == 0 or k == steps:
-                frames.append(self.frame())
-
-    def reset(self) -> None:
-        self.sim.reset()
 
 
 SendText = Callable[[str], Awaitable[None]]
@@ -139,17 +53,25 @@ SendBytes = Callable[[bytes], Awaitable[None]]
 
 
 class Session:
-    """The state of one tab: its stepper, whether it plays, how fast."""
+    """The state of one tab: its stepper, its user code, whether it plays, how fast.
+
+    ``catalogue``: the server's own (built-ins); ``pool``: where users' code runs
+    (a callable, so that the pool starts only when some tab sends code).
+    """
 
     def __init__(self, send_text: SendText, send_bytes: SendBytes,
-                 make_stepper: Callable[[Scene], Stepper] = LocalStepper):
+                 catalogue: Catalogue | None = None,
+                 pool: Callable[[], WorkerPool] | None = None):
         self._send_text = send_text
         self._send_bytes = send_bytes
-        self._make_stepper = make_stepper
+        self.catalogue = catalogue if catalogue is not None else Catalogue.builtin()
+        self._pool = pool
         self._send_lock = asyncio.Lock()
         self.executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="fosssim-session")
         self.stepper: Stepper | None = None
+        self.code: SandboxRun | None = None  # the user's module, when one runs
         self.scene: Scene | None = None
+        self.scene_data: dict[str, Any] | None = None  # the scene as the page sent it
         self.playing = False
         self.steps_per_frame = 1
         self.fps = P.RATE_DEFAULT
@@ -187,23 +109,162 @@ class Session:
             await self._error(f"message not understood ({where}: {first['msg']}): {text[:200]}")
             return
         log.debug("session %x: %s", id(self), msg.type)
-        handler = getattr(self, f"_on_{msg.type}")
-        await handler(msg)
+        match msg:
+            case P.LoadMessage():
+                await self._on_load(msg)
+            case P.PlayMessage():
+                await self._on_play(msg)
+            case P.PauseMessage():
+                await self._on_pause(msg)
+            case P.StepMessage():
+                await self._on_step(msg)
+            case P.ResetMessage():
+                await self._on_reset(msg)
+            case P.SpeedMessage():
+                self.steps_per_frame = msg.steps_per_frame
+            case P.RateMessage():
+                self.fps = msg.fps
+            case P.CodeMessage():
+                await self._on_code(msg)
+            case P.CheckDerivativesMessage():
+                await self._on_check_derivatives(msg)
+            case _:
+                assert_never(msg)
 
     async def _on_load(self, msg: P.LoadMessage) -> None:
+        code = self.code
         try:
-            scene = scene_from_dict(msg.scene)
-            stepper = await self._in_worker(lambda: self._make_stepper(scene))
+            stepper, scene = await self._in_worker(lambda: self._make_stepper(msg.scene, code))
         except SceneError as exc:
             await self.send(P.ProblemsMessage(problems=[P.Problem.of(p) for p in exc.problems]))
             return
+        except CodeFailed as exc:
+            await self._code_failed(exc)
+            return
+        finally:
+            await self._flush_output()
         await self._stop_activity()
-        self.stepper, self.scene = stepper, scene
+        self._replace_stepper(stepper)
+        self.scene, self.scene_data = scene, msg.scene
+        await self._announce()
+
+    def _make_stepper(self, data: dict[str, Any], code: SandboxRun | None) -> tuple[Stepper, Scene]:
+        """(In the session's thread.) A stepper for the scene: in the worker of the user's code
+        if there is one, else here; SceneError for a scene that cannot run."""
+        if code is None:
+            scene = scene_from_dict(data, catalogue=self.catalogue)
+            return LocalStepper(scene, self.catalogue), scene
+        reply = code.load_scene(data)
+        # What the worker read, with the user's types; pydantic checks its shape only.
+        return code, Scene.model_validate(reply["scene"])
+
+    def _replace_stepper(self, stepper: Stepper) -> None:
+        old, self.stepper = self.stepper, stepper
+        if isinstance(old, SandboxRun) and old is not stepper and old is not self.code:
+            old.close()
+
+    async def _announce(self) -> None:
+        """Tell the page what now runs: ``loaded``, frame 0 (or the current one), ``state``."""
+        stepper, scene = self.stepper, self.scene
+        assert stepper is not None and scene is not None
         await self.send(P.LoadedMessage(
             scene=scene, n=stepper.n, dt=stepper.dt, num_steps=stepper.num_steps,
             edges=[(e.i, e.j) for e in scene.edges], triangles=stepper.triangles))
-        await self._send_frames([await self._in_worker(stepper.frame)])
+        try:
+            frame = await self._in_worker(stepper.frame)
+        except CodeFailed as exc:
+            await self._code_failed(exc)
+            return
+        await self._send_frames([frame])
         await self._state()
+
+    # --- users' code --------------------------------------------------------------------
+    async def _on_code(self, msg: P.CodeMessage) -> None:
+        was_playing = self.playing
+        if not msg.source.strip():
+            await self._back_to_builtins()
+            return
+        if self._pool is None:
+            await self._code_failed(CodeFailed(_problem("this server does not run users' code",
+                                                        "loading the code"), alive=False))
+            return
+        pool = self._pool
+        data = self.scene_data
+        try:
+            run = await self._in_worker(lambda: SandboxRun(pool(), msg.source, msg.filename))
+        except CodeFailed as exc:
+            await self._code_failed(exc)
+            return
+        await self._flush(run)
+        await self._stop_activity()
+        old = self.code
+        self.code = run
+        await self.send(P.CodeLoadedMessage.model_validate(run.summary))
+        if old is not None and old is not self.stepper:
+            old.close()
+        if data is None:
+            return
+        try:
+            stepper, scene = await self._in_worker(lambda: self._make_stepper(data, run))
+        except SceneError as exc:  # the scene names what the new code no longer has
+            await self.send(P.ProblemsMessage(problems=[P.Problem.of(p) for p in exc.problems]))
+            return
+        except CodeFailed as exc:
+            await self._code_failed(exc)
+            return
+        finally:
+            await self._flush(run)
+        self._replace_stepper(stepper)
+        if old is not None and old is not run:
+            old.close()
+        self.scene = scene
+        await self._announce()
+        if was_playing:
+            await self._on_play(P.PlayMessage(type="play"))
+
+    async def _back_to_builtins(self) -> None:
+        await self._stop_activity()
+        old, self.code = self.code, None
+        await self.send(P.CodeLoadedMessage(forces=[], integrators=[], replaced=[],
+                                            all_integrators=self.catalogue.integrator_names()))
+        if self.scene_data is not None:
+            await self._on_load(P.LoadMessage(type="load", scene=self.scene_data))
+        if old is not None and old is not self.stepper:
+            old.close()
+
+    async def _on_check_derivatives(self, msg: P.CheckDerivativesMessage) -> None:
+        if not await self._need_scene():
+            return
+        await self._stop_activity()
+        await self._state()
+        stepper = self.stepper
+        try:
+            if isinstance(stepper, SandboxRun):
+                report = await self._in_worker(stepper.check_derivatives)
+            else:
+                assert isinstance(stepper, LocalStepper)
+                report = await self._in_worker(lambda: _local_derivatives(stepper))
+        except CodeFailed as exc:
+            await self._code_failed(exc)
+            return
+        finally:
+            await self._flush_output()
+        await self.send(P.DerivativesMessage.model_validate(report))
+
+    async def _code_failed(self, exc: CodeFailed) -> None:
+        """The user's code failed (or hit a limit): its frames, then what happened."""
+        await self._send_frames(exc.frames)
+        await self._flush_output()
+        await self.send(P.CodeErrorMessage(problem=P.CodeProblem.model_validate(exc.problem)))
+
+    async def _flush(self, run: SandboxRun) -> None:
+        text = run.take_output()
+        if text:
+            await self.send(P.OutputMessage(text=text))
+
+    async def _flush_output(self) -> None:
+        for run in {r for r in (self.code, self.stepper) if isinstance(r, SandboxRun)}:
+            await self._flush(run)
 
     async def _on_play(self, msg: P.PlayMessage) -> None:
         if not await self._need_scene():
@@ -234,14 +295,13 @@ class Session:
             stepper.reset()
             return stepper.frame()
 
-        await self._send_frames([await self._in_worker(reset)])
+        try:
+            frame = await self._in_worker(reset)
+        except CodeFailed as exc:
+            await self._code_failed(exc)
+            return
+        await self._send_frames([frame])
         await self._state()
-
-    async def _on_speed(self, msg: P.SpeedMessage) -> None:
-        self.steps_per_frame = msg.steps_per_frame
-
-    async def _on_rate(self, msg: P.RateMessage) -> None:
-        self.fps = msg.fps
 
     async def _need_scene(self) -> bool:
         if self.stepper is None:
@@ -272,10 +332,17 @@ class Session:
         except (SimulationFailed, SceneError) as exc:
             self.playing = False
             await self._send_frames(getattr(exc, "frames", []))
+            await self._flush_output()
             await self._error(str(exc))
             await self._state()
             return False
+        except CodeFailed as exc:
+            self.playing = False
+            await self._code_failed(exc)
+            await self._state()
+            return False
         await self._send_frames(frames)
+        await self._flush_output()
         return True
 
     async def _play(self) -> None:
@@ -330,5 +397,22 @@ class Session:
                 await task
             except (asyncio.CancelledError, Exception):
                 pass
+        runs = {r for r in (self.code, self.stepper) if isinstance(r, SandboxRun)}
+        self.code = None
+        # The worker processes end now, whatever the thread is doing with them.
+        for run in runs:
+            run.close()
         self.executor.shutdown(wait=False, cancel_futures=True)
+
+
+def _problem(message: str, during: str) -> dict[str, Any]:
+    return {"message": message, "line": None, "column": None, "traceback": [], "limit": None,
+            "during": during}
+
+
+def _local_derivatives(stepper: LocalStepper) -> dict[str, Any]:
+    """The derivative check of built-in forces, here (their code is the server's own)."""
+    from fosssim.derivatives import check_derivatives
+    sim = stepper.sim
+    return check_derivatives(sim.system, sim.x, sim.v).as_dict()
 

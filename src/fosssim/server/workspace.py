@@ -1,5 +1,8 @@
 """The folder of scenes ``fosssim serve FOLDER`` works on: listing, reading, atomic saving.
 
+It holds scenes (``.xml``, ``.json``) and the user's code (``.py`` modules, which the
+server only reads and writes as text: it never imports them).
+
 Scene names are paths relative to the folder, with ``/`` between parts
 (``springs/two.xml``). A name that is absolute, climbs out with ``..``, names
 a hidden file, or resolves (through a link) outside the folder is refused, so
@@ -14,9 +17,10 @@ from pathlib import Path
 from fosssim.io import load_scene, save_scene
 from fosssim.scene import Problem, Scene, SceneError
 
-__all__ = ["Workspace", "WorkspaceError", "SCENE_SUFFIXES"]
+__all__ = ["Workspace", "WorkspaceError", "SCENE_SUFFIXES", "CODE_SUFFIXES"]
 
 SCENE_SUFFIXES = (".xml", ".json")
+CODE_SUFFIXES = (".py",)
 _MAX_LISTED = 5000
 _SKIP_DIRS = {"node_modules", "__pycache__"}
 
@@ -36,31 +40,34 @@ class Workspace:
             raise WorkspaceError(f"no such folder: {root}", 404)
         self.root = root.resolve()
 
-    def names(self) -> list[str]:
-        """The scene files under the folder (hidden ones left out), sorted."""
+    def names(self, suffixes: tuple[str, ...] = SCENE_SUFFIXES) -> list[str]:
+        """The scene files (or others, by ``suffixes``) under the folder, hidden ones left out."""
         out: list[str] = []
         for dirpath, dirnames, filenames in os.walk(self.root):
             dirnames[:] = sorted(d for d in dirnames
                                  if not d.startswith(".") and d not in _SKIP_DIRS)
             rel = Path(dirpath).relative_to(self.root)
             for f in sorted(filenames):
-                if not f.startswith(".") and f.lower().endswith(SCENE_SUFFIXES):
+                if not f.startswith(".") and f.lower().endswith(suffixes):
                     out.append((rel / f).as_posix())
                     if len(out) >= _MAX_LISTED:
                         return out
         return out
 
-    def path(self, name: str) -> Path:
-        """The file called ``name``; WorkspaceError if the name is not a safe scene name."""
+    def path(self, name: str, suffixes: tuple[str, ...] = SCENE_SUFFIXES) -> Path:
+        """The file called ``name``; WorkspaceError if the name is not a safe file name."""
+        what = "scene" if suffixes == SCENE_SUFFIXES else "code file"
+        example = "folder/scene.xml" if suffixes == SCENE_SUFFIXES else "folder/forces.py"
         if not name or "\\" in name or "\0" in name or name.startswith("/"):
-            raise WorkspaceError(f"'{name}' is not a scene name: expected a relative path "
-                                 "like 'folder/scene.xml'")
+            raise WorkspaceError(f"'{name}' is not a {what} name: expected a relative path "
+                                 f"like '{example}'")
         parts = name.split("/")
         if any(p in ("", ".", "..") or p.startswith(".") for p in parts):
-            raise WorkspaceError(f"'{name}' is not a scene name: no empty, '.', '..' or hidden "
+            raise WorkspaceError(f"'{name}' is not a {what} name: no empty, '.', '..' or hidden "
                                  "parts are allowed")
-        if not name.lower().endswith(SCENE_SUFFIXES):
-            raise WorkspaceError(f"'{name}' is not a scene name: it must end in .xml or .json")
+        if not name.lower().endswith(suffixes):
+            raise WorkspaceError(f"'{name}' is not a {what} name: it must end in "
+                                 + " or ".join(suffixes))
         p = self.root.joinpath(*parts)
         resolved = p.resolve()
         if self.root not in resolved.parents:
@@ -73,13 +80,28 @@ class Workspace:
             raise WorkspaceError(f"no scene '{name}' in the workspace", 404)
         return load_scene(p)
 
-    def save(self, name: str, scene: Scene, *, overwrite: bool = True) -> None:
-        """Write ``scene`` to ``name`` (format by its suffix) via a temporary file and rename.
+    def read_code(self, name: str) -> str:
+        p = self.path(name, CODE_SUFFIXES)
+        if not p.is_file():
+            raise WorkspaceError(f"no code file '{name}' in the workspace", 404)
+        try:
+            return p.read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            raise WorkspaceError(f"'{name}' is not UTF-8 text", 422) from None
+        except OSError as exc:
+            raise WorkspaceError(f"cannot read '{name}': {exc.strerror or exc}", 500) from None
 
-        An existing file is replaced only with ``overwrite`` (else WorkspaceError, status
-        412) and only when it is writable (else status 403): its permissions are kept.
-        """
-        p = self.path(name)
+    def save_code(self, name: str, source: str, *, overwrite: bool = True) -> None:
+        """Write a code file atomically, with the same rules as :meth:`save`."""
+        from fosssim.io.files import write_atomic
+        p = self.path(name, CODE_SUFFIXES)
+        self._may_write(name, p, overwrite)
+        try:
+            write_atomic(p, source.encode("utf-8"))
+        except OSError as exc:
+            raise WorkspaceError(f"cannot write '{name}': {exc.strerror or exc}", 500) from None
+
+    def _may_write(self, name: str, p: Path, overwrite: bool) -> None:
         if not p.parent.is_dir():
             raise WorkspaceError(f"cannot save '{name}': the folder '{p.parent.relative_to(self.root)}' "
                                  "does not exist in the workspace", 404)
@@ -92,6 +114,15 @@ class Workspace:
             # No write bit at all counts as read-only even for root, whom os.access lets write.
             if not os.access(p, os.W_OK) or p.stat().st_mode & 0o222 == 0:
                 raise WorkspaceError(f"cannot save '{name}': the file is read-only; it was kept", 403)
+
+    def save(self, name: str, scene: Scene, *, overwrite: bool = True) -> None:
+        """Write ``scene`` to ``name`` (format by its suffix) via a temporary file and rename.
+
+        An existing file is replaced only with ``overwrite`` (else WorkspaceError, status
+        412) and only when it is writable (else status 403): its permissions are kept.
+        """
+        p = self.path(name)
+        self._may_write(name, p, overwrite)
         try:
             save_scene(scene, p)
         except OSError as exc:

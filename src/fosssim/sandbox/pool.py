@@ -1,0 +1,324 @@
+"""Worker processes, from the parent's side: starting them (pre-started, in a pool),
+asking them things under a deadline, and telling why one ended.
+
+The parent never trusts what a worker says: messages are JSON of bounded size
+(:mod:`.wire`), and a worker that does not answer in time, or answers nonsense,
+is killed. A worker serves one user's module; it is killed when that run ends
+and a fresh one takes its place in the pool.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from collections import deque
+from pathlib import Path
+from typing import Any
+
+from fosssim.sandbox import wire
+from fosssim.sandbox.limits import NOBODY, Limits
+from fosssim.sandbox.probe import Capabilities, probe
+
+__all__ = ["WorkerProcess", "WorkerPool", "WorkerGone", "worker_pids"]
+
+log = logging.getLogger("fosssim.sandbox")
+WORKER_MODULE = "fosssim.sandbox.worker"
+_READY_SECONDS = 120.0  # importing numpy on a machine loaded by many starting workers
+
+
+class WorkerGone(Exception):
+    """The worker ended or was ended; ``problem`` says why (``CodeProblem`` fields)."""
+
+    def __init__(self, problem: dict[str, Any]):
+        super().__init__(problem["message"])
+        self.problem = problem
+
+
+def _problem(message: str, limit: str | None) -> dict[str, Any]:
+    return {"message": message, "line": None, "column": None, "traceback": [], "limit": limit,
+            "during": ""}
+
+
+def _mib(n: int) -> str:
+    return f"{n / (1 << 20):g} MiB"
+
+
+def _env() -> dict[str, str]:
+    env = {"PATH": "/usr/bin:/bin", "HOME": "/tmp", "LANG": "C.UTF-8",
+           "PYTHONDONTWRITEBYTECODE": "1", "PYTHONNOUSERSITE": "1",
+           "PYTHONUNBUFFERED": "1"}
+    # Kept: which OpenBLAS kernel is safe on this processor, and where a test put fosssim.
+    for k in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE", "PYTHONPATH"):
+        if k in os.environ:
+            env[k] = os.environ[k]
+    return env
+
+
+def _bwrap_argv(caps: Capabilities, tmpdir: str) -> list[str]:
+    """bubblewrap's arguments: new namespaces, and a file system of only what Python needs."""
+    import fosssim
+    assert caps.bwrap is not None
+    argv = [caps.bwrap, "--die-with-parent", "--new-session",
+            "--unshare-net", "--unshare-pid", "--unshare-ipc", "--unshare-uts",
+            "--unshare-cgroup-try"]
+    if caps.root:
+        # Real root, so that the worker can make its folder its root and become nobody.
+        argv += ["--cap-add", "CAP_SYS_CHROOT", "--cap-add", "CAP_SETUID",
+                 "--cap-add", "CAP_SETGID"]
+    else:
+        argv += ["--unshare-user"]
+    ro: list[str] = []
+    for p in ("/usr", "/bin", "/sbin", "/lib", "/lib64", "/lib32", "/libx32", "/etc/ld.so.cache"):
+        if os.path.exists(p):
+            ro.append(p)
+    for p in {sys.prefix, sys.base_prefix, sys.exec_prefix,
+              str(Path(fosssim.__file__).resolve().parent),
+              *os.environ.get("PYTHONPATH", "").split(os.pathsep)}:
+        if p and os.path.exists(p) and not any(p == r or p.startswith(r + "/") for r in ro):
+            ro.append(p)
+    for p in sorted(ro):
+        kind = "--ro-bind" if not os.path.islink(p) else "--symlink"
+        if kind == "--symlink":
+            argv += [kind, os.readlink(p), p]
+        else:
+            argv += [kind, p, p]
+    argv += ["--bind", tmpdir, "/tmp", "--proc", "/proc", "--dev", "/dev", "--chdir", "/tmp"]
+    return argv
+
+
+class WorkerProcess:
+    """The parent's handle on one worker process."""
+
+    def __init__(self, limits: Limits, caps: Capabilities):
+        self.limits = limits
+        self.caps = caps
+        self.tmpdir = tempfile.mkdtemp(prefix="fosssim-worker-")
+        if caps.root:
+            os.chown(self.tmpdir, NOBODY, NOBODY)  # the worker writes here as nobody
+        to_child_r, self._to_child = os.pipe()
+        self._from_child, from_child_w = os.pipe()
+        self._stderr = open(os.path.join(tempfile.gettempdir(),
+                                         f"{os.path.basename(self.tmpdir)}.log"), "w+b")
+        argv = [sys.executable, "-m", WORKER_MODULE, str(to_child_r), str(from_child_w)]
+        if caps.bwrap:
+            argv = _bwrap_argv(caps, self.tmpdir) + ["--"] + argv
+        self.proc = subprocess.Popen(argv, pass_fds=(to_child_r, from_child_w), cwd=self.tmpdir,
+                                     env=_env(), stdin=subprocess.DEVNULL,
+                                     stdout=subprocess.DEVNULL, stderr=self._stderr,
+                                     start_new_session=True)
+        os.close(to_child_r)
+        os.close(from_child_w)
+        self.ready = False
+        self.pid: int | None = None  # the worker's own pid, in its namespace
+        self.killed_for: dict[str, Any] | None = None
+        self._lock = threading.Lock()
+
+    # --- talking ---------------------------------------------------------------------
+    def wait_ready(self, timeout: float = _READY_SECONDS) -> None:
+        if self.ready:
+            return
+        try:
+            msg, _ = wire.receive(self._from_child, time.monotonic() + timeout)
+        except wire.WireError as exc:
+            self.kill()
+            raise WorkerGone(_problem(f"the sandbox's worker did not start: {exc}. "
+                                      + self._start_log(), "crash")) from None
+        if msg.get("type") != "ready":
+            self.kill()
+            raise WorkerGone(_problem("the sandbox's worker did not start", "crash"))
+        self.ready = True
+        self.pid = msg.get("pid")
+
+    def _start_log(self) -> str:
+        try:
+            self._stderr.seek(0)
+            text = self._stderr.read()[-2000:].decode("utf-8", "replace").strip()
+        except (OSError, ValueError):
+            text = ""
+        return f"It said: {text}" if text else ""
+
+    def request(self, message: dict[str, Any], timeout: float | None = None) -> tuple[dict[str, Any], bytes]:
+        """Send ``message``; the answer, or WorkerGone (the worker is then dead)."""
+        with self._lock:
+            if self.proc.poll() is not None or self.killed_for is not None:
+                raise WorkerGone(self.why_gone())
+            seconds = self.limits.call_seconds if timeout is None else timeout
+            try:
+                wire.send(self._to_child, message)
+                reply, payload = wire.receive(self._from_child, time.monotonic() + seconds)
+            except wire.WireTimeout:
+                self.kill(_problem(f"time: the code ran for more than {seconds:g} s without "
+                                   "finishing (an endless loop?); the sandbox stopped it", "time"))
+                raise WorkerGone(self.why_gone()) from None
+            except wire.WireError as exc:
+                try:  # a closed pipe is a worker that is ending: learn how it ended
+                    self.proc.wait(timeout=5)
+                except subprocess.TimeoutExpired:
+                    pass
+                if self.proc.poll() is None and self.killed_for is None:
+                    self.kill(_problem(f"crash: the worker sent something that is not an "
+                                       f"answer ({exc})", "crash"))
+                self.why_gone()
+                self.kill()
+                raise WorkerGone(self.why_gone()) from None
+            self._check_folder()
+            return reply, payload
+
+    def _check_folder(self) -> None:
+        total = 0
+        for dirpath, _dirs, files in os.walk(self.tmpdir):
+            for f in files:
+                try:
+                    total += os.lstat(os.path.join(dirpath, f)).st_size
+                except OSError:
+                    pass
+        if total > self.limits.folder_bytes:
+            self.kill(_problem(f"file size: the code's files take {_mib(total)}, more than the "
+                               f"{_mib(self.limits.folder_bytes)} its folder may hold", "file size"))
+            raise WorkerGone(self.why_gone())
+
+    # --- ending ----------------------------------------------------------------------
+    def kill(self, reason: dict[str, Any] | None = None) -> None:
+        """End the worker; ``reason`` is what :meth:`why_gone` will say."""
+        if self.killed_for is None:
+            if reason is not None:
+                self.killed_for = reason
+            elif self.proc.poll() is not None:
+                self.why_gone()  # it ended by itself: keep why, before the kill below
+            else:
+                self.killed_for = _problem("the run was closed", None)
+        if self.proc.poll() is None:
+            try:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                self.proc.kill()
+        try:
+            self.proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:  # pragma: no cover - SIGKILL is not refused
+            log.warning("worker %d did not end", self.proc.pid)
+        for fd in (self._to_child, self._from_child):
+            if fd >= 0:
+                try:
+                    os.close(fd)
+                except OSError:
+                    pass
+        self._to_child = self._from_child = -1
+        shutil.rmtree(self.tmpdir, ignore_errors=True)
+        try:
+            self._stderr.close()
+            os.unlink(self._stderr.name)
+        except OSError:
+            pass
+
+    @property
+    def alive(self) -> bool:
+        return self.proc.poll() is None and self.killed_for is None
+
+    def why_gone(self) -> dict[str, Any]:
+        """Why the worker is not there any more, in the page's words."""
+        if self.killed_for is not None:
+            return self.killed_for
+        rc = self.proc.poll()
+        if rc is None:
+            return _problem("the worker stopped answering", "crash")
+        sig = -rc if rc < 0 else (rc - 128 if self.caps.bwrap and rc > 128 else 0)
+        if sig == signal.SIGXCPU:
+            p = _problem(f"time: the code used more than {self.limits.cpu_seconds} s of CPU "
+                         "time, the sandbox's limit", "time")
+        elif sig == signal.SIGKILL:
+            p = _problem(f"memory: the worker was killed, most likely for using more memory "
+                         f"than the machine could give (limit {_mib(self.limits.memory_bytes)})",
+                         "memory")
+        elif sig == signal.SIGXFSZ:
+            p = _problem(f"file size: the code wrote a file larger than "
+                         f"{_mib(self.limits.file_bytes)}", "file size")
+        elif sig:
+            name = signal.Signals(sig).name if sig in signal.Signals._value2member_map_ else str(sig)
+            p = _problem(f"crash: the worker died of {name} (the code crashed Python, e.g. "
+                         "through ctypes or a bad memory access)", "crash")
+        else:
+            p = _problem(f"crash: the worker ended with exit status {rc} (the code ended the "
+                         "process, e.g. with os._exit)", "crash")
+        self.killed_for = p
+        return p
+
+
+class WorkerPool:
+    """Pre-started workers (numpy and fosssim imported), so that Run answers quickly."""
+
+    def __init__(self, spare: int = 2, limits: Limits | None = None,
+                 caps: Capabilities | None = None):
+        self.limits = limits or Limits()
+        self.caps = caps or probe()
+        self.spare_count = spare
+        self._spare: deque[WorkerProcess] = deque()
+        self._lock = threading.Lock()
+        self.live: set[WorkerProcess] = set()
+        self.closed = False
+        self._fill()
+
+    def _start(self) -> WorkerProcess:
+        w = WorkerProcess(self.limits, self.caps)
+        with self._lock:
+            self.live.add(w)
+        return w
+
+    def _fill(self) -> None:
+        while not self.closed:
+            with self._lock:
+                if len(self._spare) >= self.spare_count:
+                    return
+            w = self._start()
+            with self._lock:
+                self._spare.append(w)
+
+    def acquire(self) -> WorkerProcess:
+        """A worker ready for a ``start`` (waits for its imports if it is still starting)."""
+        with self._lock:
+            w = self._spare.popleft() if self._spare else None
+        if w is None or not w.alive:
+            if w is not None:
+                self.release(w)
+            w = self._start()
+        self._fill()
+        try:
+            w.wait_ready()
+        except WorkerGone:
+            self.release(w)
+            raise
+        return w
+
+    def release(self, w: WorkerProcess) -> None:
+        w.kill()
+        with self._lock:
+            self.live.discard(w)
+
+    def close(self) -> None:
+        self.closed = True
+        with self._lock:
+            workers = list(self.live)
+            self._spare.clear()
+        for w in workers:
+            self.release(w)
+
+
+def worker_pids() -> list[int]:
+    """Every process on the machine running a worker (for tests: none may be left)."""
+    out = []
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            cmd = Path(f"/proc/{d}/cmdline").read_bytes()
+        except OSError:
+            continue
+        if WORKER_MODULE.encode() in cmd:
+            out.append(int(d))
+    return out

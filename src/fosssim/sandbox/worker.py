@@ -1,0 +1,316 @@
+"""The worker: a process that runs one user's module and its simulation, and nothing else.
+
+Started by :mod:`.pool` (through bubblewrap where the machine has it) as
+``python -m fosssim.sandbox.worker IN_FD OUT_FD``. It imports everything a run
+needs *before* it is handed any code, says ``ready``, and waits; the first
+message, ``start``, carries its limits and the user's module. It then confines
+itself (:func:`.limits.confine`: its temporary folder as root and the nobody
+user where it runs as root, resource limits, seccomp), installs audit hooks that
+name what was refused, and only then runs the module. From there on it answers
+requests (see :func:`Worker.handle`) until the pipe closes.
+
+What the code prints is caught (``sys.stdout``/``sys.stderr``, and file
+descriptors 1 and 2 point at nothing) and sent with each answer.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+# One BLAS thread: every session has a process of its own, and BLAS threads spinning
+# against them make small products 1000x slower (see the server's threadpoolctl note).
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"
+
+import io  # noqa: E402
+import json  # noqa: E402
+import struct  # noqa: E402
+import time  # noqa: E402
+from typing import Any  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+# What a run can use, imported while the file system is still there: after ``confine``
+# nothing can be read from disk. A user's ``import`` of these finds them in sys.modules.
+import numpy.fft  # noqa: E402,F401
+import numpy.linalg  # noqa: E402,F401
+import numpy.random  # noqa: E402,F401
+import scipy.linalg  # noqa: E402,F401
+import scipy.sparse  # noqa: E402,F401
+import scipy.sparse.linalg  # noqa: E402,F401
+import math, random, itertools, functools, collections, dataclasses, typing, abc, enum  # noqa: E402,E401,F401
+import fractions, decimal, statistics, operator, copy, string, re, textwrap, heapq, bisect  # noqa: E402,E401,F401
+import linecache, traceback, warnings, contextlib, numbers, types, weakref  # noqa: E402,E401,F401
+import encodings.idna, encodings.ascii, encodings.latin_1, encodings.utf_8  # noqa: E402,E401,F401
+
+import fosssim  # noqa: E402
+import fosssim.collisions  # noqa: E402,F401
+import fosssim.forces  # noqa: E402,F401
+import fosssim.integrators  # noqa: E402,F401
+from fosssim import derivatives as _derivatives_module  # noqa: E402,F401
+from fosssim.catalogue import Catalogue  # noqa: E402
+from fosssim.io.json import scene_from_dict, scene_to_dict  # noqa: E402
+from fosssim.io.xml import parse_scene  # noqa: E402
+from fosssim.scene import SceneError  # noqa: E402
+from fosssim.server import protocol as P  # noqa: E402
+from fosssim.server.stepping import LocalStepper, SimulationFailed  # noqa: E402
+from fosssim.usercode import UserCode, UserCodeError, load_user_code, problem_of  # noqa: E402
+from fosssim.sandbox import limits as L  # noqa: E402
+from fosssim.sandbox import wire  # noqa: E402
+
+try:  # loaded now, for after the file system is gone
+    import pyseccomp  # noqa: F401
+except Exception:  # noqa: BLE001 - reported by the probe; the worker goes on without
+    pass
+
+__all__ = ["main"]
+
+
+class Refused(PermissionError):
+    """An operation the sandbox does not allow; ``fosssim_limit`` names the limit."""
+
+    def __init__(self, limit: str, message: str):
+        super().__init__(message)
+        self.fosssim_limit = limit
+
+
+def _audit(tmpdir_prefix: str) -> Any:
+    """An audit hook naming what is refused (the kernel refuses it anyway where it can)."""
+    def hook(event: str, args: tuple[Any, ...]) -> None:
+        if event in ("os.fork", "os.forkpty", "os.posix_spawn", "os.spawn", "os.exec",
+                     "os.system", "subprocess.Popen", "pty.spawn", "os.startfile"):
+            raise Refused("processes", "processes: the sandbox does not let the code start "
+                          "processes")
+        if event in ("socket.__new__", "socket.connect", "socket.bind", "socket.getaddrinfo",
+                     "socket.gethostbyname", "socket.sendto"):
+            raise Refused("network", "network: the sandbox has no network")
+        if event == "os.kill":
+            pid = args[0] if args else None
+            if pid != os.getpid():
+                raise Refused("processes", "processes: the sandbox does not let the code "
+                              "signal other processes")
+        if event == "open" and args and isinstance(args[0], (str, bytes)):
+            path = os.fsdecode(args[0])
+            full = os.path.normpath(os.path.join(os.getcwd(), path))
+            if not full.startswith(tmpdir_prefix) or (os.path.isabs(path)
+                                                       and not os.path.exists(full)
+                                                       and not _writes(args)):
+                raise Refused("files", f"files: the code may only use files in its own "
+                              f"temporary folder, and {path!r} is not there")
+        if event in ("ctypes.dlopen", "ctypes.cdata", "ctypes.dlsym"):
+            pass  # allowed: what it can reach is bounded by the kernel's layers
+    return hook
+
+
+def _writes(args: tuple[Any, ...]) -> bool:
+    """Whether an ``open`` audit event creates or writes (mode string or os.open flags)."""
+    mode = args[1] if len(args) > 1 else None
+    flags = args[2] if len(args) > 2 else 0
+    if isinstance(mode, str):
+        return any(c in mode for c in "wax+")
+    return bool(isinstance(flags, int) and flags & (os.O_WRONLY | os.O_RDWR | os.O_CREAT))
+
+
+class _Capture(io.TextIOBase):
+    """sys.stdout / sys.stderr of the user's code: kept until the next answer."""
+
+    def __init__(self, limit: int):
+        self.parts: list[str] = []
+        self.size = 0
+        self.limit = limit
+        self.cut = False
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, s: str) -> int:
+        if self.size < self.limit:
+            part = s[: self.limit - self.size]
+            self.parts.append(part)
+            self.size += len(part)
+        elif not self.cut:
+            self.cut = True
+        return len(s)
+
+    def take(self) -> str:
+        out = "".join(self.parts)
+        if self.cut:
+            out += f"\n[... output cut at {self.limit} characters]\n"
+        self.parts, self.size, self.cut = [], 0, False
+        return out
+
+
+class Worker:
+    """The state of one worker: the user's code, the scene's stepper."""
+
+    def __init__(self, out_fd: int, limits: L.Limits, filename: str):
+        self.out_fd = out_fd
+        self.limits = limits
+        self.filename = filename
+        self.code: UserCode | None = None
+        self.stepper: LocalStepper | None = None
+        self.output = _Capture(limits.output_chars)
+
+    # --- answers -------------------------------------------------------------------
+    def reply(self, message: dict[str, Any], payload: bytes = b"") -> None:
+        message["output"] = self.output.take()
+        wire.send(self.out_fd, message, payload)
+
+    def fail(self, exc: BaseException, during: str, frames: list[bytes] | None = None) -> None:
+        problem = problem_of(exc, self.filename, during)
+        self.reply({"type": "code_error", "problem": problem, "frames": _sizes(frames or [])},
+                   b"".join(frames or []))
+
+    # --- requests ------------------------------------------------------------------
+    def handle(self, msg: dict[str, Any]) -> None:
+        kind = msg["type"]
+        if kind == "start":
+            self.start(msg)
+        elif kind == "scene":
+            self.load_scene(msg)
+        elif kind == "advance":
+            self.advance(int(msg["steps"]), int(msg.get("every", 1)), bool(msg.get("full")))
+        elif kind == "frame":
+            self.advance(0, 1, bool(msg.get("full")))
+        elif kind == "reset":
+            assert self.stepper is not None
+            self.stepper.reset()
+            self.advance(0, 1, bool(msg.get("full")))
+        elif kind == "check_derivatives":
+            self.check_derivatives()
+        else:
+            self.reply({"type": "error", "message": f"unknown request {kind!r}"})
+
+    def start(self, msg: dict[str, Any]) -> None:
+        try:
+            self.code = load_user_code(str(msg["source"]), self.filename)
+        except BaseException as exc:  # noqa: BLE001 - SystemExit too: it is the user's
+            if isinstance(exc, KeyboardInterrupt):
+                raise
+            self.fail(exc, "loading the code")
+            return
+        self.reply({"type": "code_loaded", **self.code.summary()})
+
+    def load_scene(self, msg: dict[str, Any]) -> None:
+        assert self.code is not None
+        try:
+            if "xml" in msg:
+                scene = parse_scene(str(msg["xml"]), str(msg.get("file", "scene.xml")),
+                                    catalogue=self.code.catalogue)
+            else:
+                scene = scene_from_dict(msg["scene"], msg.get("file"), self.code.catalogue)
+            stepper = LocalStepper(scene, self.code.catalogue)
+        except SceneError as exc:
+            self.reply({"type": "problems", "problems": [
+                {"kind": p.kind, "index": p.index, "attribute": p.attribute, "message": p.message,
+                 "line": p.line, "file": p.file} for p in exc.problems]})
+            return
+        except BaseException as exc:  # noqa: BLE001 - the user's force failed while built
+            if isinstance(exc, KeyboardInterrupt):
+                raise
+            self.fail(exc, "building the scene's forces")
+            return
+        self.stepper = stepper
+        self.reply({"type": "loaded", "scene": scene_to_dict(scene), "n": stepper.n,
+                    "dt": stepper.dt, "num_steps": stepper.num_steps,
+                    "triangles": stepper.triangles, "records_impulses": scene.records_impulses})
+
+    def advance(self, steps: int, every: int, full: bool) -> None:
+        stepper = self.stepper
+        assert stepper is not None
+        frames: list[bytes] = []
+        encode = _full_frame if full else (lambda s: s.frame())
+        try:
+            if steps == 0:
+                frames.append(encode(stepper))
+            for k in range(1, steps + 1):
+                stepper.step_once()
+                if k % every == 0 or k == steps:
+                    frames.append(encode(stepper))
+        except SimulationFailed as exc:
+            self.reply({"type": "failed", "message": str(exc), "frames": _sizes(frames)},
+                       b"".join(frames))
+            return
+        except BaseException as exc:  # noqa: BLE001 - the user's code failed in the step
+            if isinstance(exc, KeyboardInterrupt):
+                raise
+            self.fail(exc, f"step {stepper.step_index + 1}", frames)
+            return
+        self.reply({"type": "frames", "frames": _sizes(frames), "step": stepper.step_index},
+                   b"".join(frames))
+
+    def check_derivatives(self) -> None:
+        from fosssim.derivatives import check_derivatives
+        stepper = self.stepper
+        assert stepper is not None
+        sim = stepper.sim
+        try:
+            report = check_derivatives(sim.system, sim.x, sim.v)
+        except BaseException as exc:  # noqa: BLE001
+            if isinstance(exc, KeyboardInterrupt):
+                raise
+            self.fail(exc, "checking derivatives")
+            return
+        self.reply({"type": "derivatives", **report.as_dict()})
+
+
+def _sizes(frames: list[bytes]) -> list[int]:
+    return [len(f) for f in frames]
+
+
+FULL_HEADER = struct.Struct("<IdddddI")  # step, t, kinetic, potential, px, py, impulse count
+
+
+def _full_frame(stepper: LocalStepper) -> bytes:
+    """The whole state for a trajectory file: header, float64 x, v, then impulses."""
+    sim = stepper.sim
+    with np.errstate(all="ignore"):
+        p = sim.momentum()
+        head = FULL_HEADER.pack(sim.step_index, sim.t, sim.kinetic_energy(),
+                                sim.potential_energy(), float(p[0]), float(p[1]),
+                                len(sim.impulses))
+    imp = np.array([(i.type, i.i1, i.i2, i.n[0], i.n[1], i.time) for i in sim.impulses],
+                   dtype=np.float64).reshape(-1, 6)
+    return head + sim.x.astype("<f8").tobytes() + sim.v.astype("<f8").tobytes() + imp.tobytes()
+
+
+def main(argv: list[str]) -> int:
+    in_fd, out_fd = int(argv[0]), int(argv[1])
+    as_root = os.getuid() == 0
+    tmpdir = os.getcwd()
+    wire.send(out_fd, {"type": "ready", "pid": os.getpid()})
+    try:
+        msg, _ = wire.receive(in_fd)
+    except wire.WireError:
+        return 0
+    if msg.get("type") != "start":
+        return 2
+    limits = L.Limits.from_dict(msg.get("limits", {}))
+    filename = str(msg.get("filename") or "user.py")
+    # Nothing the code prints may reach the parent's terminal or the pipe.
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 1)
+    os.dup2(devnull, 2)
+    os.close(devnull)
+    missing = L.confine(limits, tmpdir, as_root=as_root and bool(msg.get("chroot", True)),
+                        seccomp=bool(msg.get("seccomp", True)))
+    prefix = "/" if as_root and msg.get("chroot", True) else os.path.join(os.getcwd(), "")
+    sys.addaudithook(_audit(prefix))
+    worker = Worker(out_fd, limits, filename)
+    sys.stdout = sys.stderr = worker.output  # type: ignore[assignment]
+    if missing:
+        worker.output.write("".join(f"[sandbox: {m}]\n" for m in missing))
+    worker.handle(msg)
+    while True:
+        try:
+            msg, _ = wire.receive(in_fd)
+        except wire.WireError:
+            return 0
+        if msg.get("type") == "stop":
+            return 0
+        worker.handle(msg)
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
