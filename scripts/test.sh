@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Set up everything the test suite needs on a fresh machine, then run it:
 # the system packages (Node.js/npm to build the web front end, Chromium for the
-# browser tests), the Python package with its test extra (which builds the front
+# browser tests, bubblewrap and libseccomp for the sandbox of users' code), the Python package with its test extra (which builds the front
 # end), then the front end's unit tests (Vitest) and the Python tests (pytest,
 # the browser tests included).
 # Usage: bash scripts/test.sh [pytest arguments]   (with arguments, only pytest runs)
@@ -13,6 +13,10 @@ PY="${PYTHON:-python3}"
 missing=()
 command -v npm >/dev/null 2>&1 || missing+=(nodejs npm)
 [[ -x /usr/bin/chromium ]] || missing+=(chromium)
+# bubblewrap isolates the workers that run users' code (the sandbox tests need it), and
+# libseccomp is what the seccomp filter loads.
+command -v bwrap >/dev/null 2>&1 || missing+=(bubblewrap)
+ldconfig -p 2>/dev/null | grep -q libseccomp.so.2 || missing+=(libseccomp2)
 if ((${#missing[@]})); then
   if [[ "$(id -u)" -ne 0 ]]; then
     echo "scripts/test.sh: please install these Debian packages first: ${missing[*]}" >&2

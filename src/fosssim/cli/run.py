@@ -1,25 +1,49 @@
-"""fosssim run: a headless run, with a trajectory file if asked."""
+"""fosssim run: a headless run, with a trajectory file if asked, and users' code if given."""
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
+import sys
 import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from fosssim.cli.common import CliError, load, progress_bar, warn
+
+if TYPE_CHECKING:
+    from fosssim.catalogue import Catalogue
+    from fosssim.impulse import Impulse
+    from fosssim.sandbox import SandboxRun
+    from fosssim.scene import Scene
 
 NAME = "run"
 HELP = "run a scene headless and write its trajectory"
 DESCRIPTION = """Run a scene from start to end without drawing, print a one-line summary,
 and write the trajectory if -o is given: a .bin in the original program's format
 (x, v per frame, impulses where the scene handles collisions), or a .npz with
-time, x, v, energies and momentum per frame."""
+time, x, v, energies and momentum per frame.
+
+With --code, the forces and integrators of a Python module join the built-ins (and
+replace those of the same name) for this run. The module runs in the same sandbox as
+in the web app (a worker process with time, memory, file, process and network limits);
+--no-sandbox runs it in this process, for code you trust. A failure of the code, or a
+limit it hits, is reported at its line; the trajectory computed so far is kept and the
+exit status is 1."""
 EXAMPLES = """examples:
   fosssim run scene.xml
   fosssim run scene.xml -o out.bin          # the course's trajectory format
   fosssim run scene.json -o out.npz --duration 2.5
+  fosssim run scene.xml --code my_forces.py -o out.bin
+  fosssim run scene.xml --code my_forces.py --no-sandbox
 """
+
+# A request to the sandbox takes at most this long by design, far inside its time limit.
+_BATCH_SECONDS = 0.25
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -27,64 +51,255 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("-o", "--output", metavar="OUT", help="trajectory to write: OUT.bin or OUT.npz")
     p.add_argument("--duration", type=float, metavar="T",
                    help="simulated time in seconds (default: the scene's duration)")
+    p.add_argument("--code", metavar="MODULE.py",
+                   help="a Python module whose forces and integrators this run uses")
+    p.add_argument("--no-sandbox", action="store_true",
+                   help="with --code: run the module in this process (trusted code only)")
+    p.add_argument("--time-limit", type=float, default=10.0, metavar="SECONDS",
+                   help="with --code: wall time the code may take for one step (default 10)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
-def main(args: argparse.Namespace) -> int:
-    from fosssim.io.trajectory import BinWriter, NpzWriter
-    from fosssim.simulation import Simulation
+@dataclass
+class State:
+    """One frame of a run, wherever it was computed."""
 
-    scene = load(args.scene)
-    if args.duration is not None:
-        if not (math.isfinite(args.duration) and args.duration >= 0):
-            raise CliError(f"--duration must be a number >= 0, got {args.duration}")
-        scene = scene.model_copy(update={"duration": args.duration})
+    step: int
+    t: float
+    x: Any
+    v: Any
+    kinetic: float
+    potential: float
+    momentum: Any
+    impulses: list[Impulse]
+
+
+class CodeError(Exception):
+    """The user's code failed or hit a limit; ``problem`` has ``CodeProblem`` fields."""
+
+    def __init__(self, problem: dict[str, Any]):
+        super().__init__(problem["message"])
+        self.problem = problem
+
+
+def report_code_error(problem: dict[str, Any], filename: str) -> None:
+    """``fosssim: error in code: FILE:LINE: message`` and the user's traceback lines."""
+    where = f"{filename}:{problem['line']}: " if problem.get("line") else f"{filename}: "
+    during = f" ({problem['during']})" if problem.get("during") else ""
+    print(f"fosssim: error in code{during}: {where}{problem['message']}", file=sys.stderr)
+    for e in problem.get("traceback", [])[:-1] if problem.get("line") else []:
+        print(f"  {filename}:{e['line']}, in {e['function']}: {e['text']}", file=sys.stderr)
+
+
+def main(args: argparse.Namespace) -> int:
+    if args.no_sandbox and not args.code:
+        raise CliError("--no-sandbox goes with --code")
     out = Path(args.output) if args.output else None
     if out is not None and out.suffix.lower() not in (".bin", ".npz"):
         raise CliError(f"cannot tell the format of '{out}': use a .bin or .npz name")
-    sim = Simulation(scene)
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration >= 0):
+        raise CliError(f"--duration must be a number >= 0, got {args.duration}")
+    if not 0 < args.time_limit <= 3600:
+        raise CliError(f"--time-limit must be between 0 and 3600 s, got {args.time_limit}")
+    if args.code is None:
+        scene = _with_duration(load(args.scene), args.duration)
+        return _run(args, scene, _local_states(scene, None), out)
+    code_path = Path(args.code)
+    try:
+        source = code_path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CliError(f"cannot read the code file {args.code}: "
+                       f"{getattr(exc, 'strerror', None) or exc}") from None
+    try:
+        if args.no_sandbox:
+            return _run_trusted(args, source, code_path.name, out)
+        return _run_sandboxed(args, source, code_path.name, out)
+    except CodeError as exc:
+        report_code_error(exc.problem, code_path.name)
+        return 1
+
+
+def _with_duration(scene: Scene, duration: float | None) -> Scene:
+    return scene if duration is None else scene.model_copy(update={"duration": duration})
+
+
+# --- where the frames come from -----------------------------------------------------------
+
+
+def _local_states(scene: Scene, catalogue: Catalogue | None,
+                  filename: str = "") -> Iterator[State]:
+    from fosssim.simulation import Simulation
+    from fosssim.usercode import problem_of
+    sim = Simulation(scene, catalogue)
     steps = sim.num_steps
-    e0 = sim.kinetic_energy() + sim.potential_energy()
-    bin_file = None
-    npz = None
-    if out is not None and out.suffix.lower() == ".bin":
+    try:
+        for frame in sim.frames(steps):
+            yield State(frame.step, frame.t, frame.x, frame.v, sim.kinetic_energy(),
+                        sim.potential_energy(), sim.momentum(), frame.impulses)
+    except Exception as exc:
+        if catalogue is None:
+            raise
+        raise CodeError(problem_of(exc, filename, f"step {sim.step_index + 1}")) from None
+
+
+def _run_trusted(args: argparse.Namespace, source: str, filename: str, out: Path | None) -> int:
+    from fosssim.io import load_scene
+    from fosssim.usercode import load_user_code, problem_of
+    try:
+        code = load_user_code(source, filename)
+    except Exception as exc:  # noqa: BLE001 - the module's own failure, told at its line
+        raise CodeError(problem_of(exc, filename, "loading the code")) from None
+    if not Path(args.scene).exists():
+        raise CliError(f"no such scene file: {args.scene}")
+    scene = _with_duration(load_scene(args.scene, warn, code.catalogue), args.duration)
+    return _run(args, scene, _local_states(scene, code.catalogue, filename), out)
+
+
+def _run_sandboxed(args: argparse.Namespace, source: str, filename: str,
+                   out: Path | None) -> int:
+    from fosssim.sandbox import CodeFailed, Limits, SandboxRun, WorkerPool, describe
+    from fosssim.scene import Scene
+    path = Path(args.scene)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CliError(f"cannot read the scene file {args.scene}: "
+                       f"{getattr(exc, 'strerror', None) or exc}") from None
+    for m in describe()[1]:
+        warn(f"sandbox without {m}")
+    pool = WorkerPool(spare=0, limits=Limits(call_seconds=args.time_limit))
+    try:
         try:
-            bin_file = open(out, "wb")
+            run = SandboxRun(pool, source, filename)
+            if path.suffix.lower() == ".json":
+                try:
+                    data = json.loads(text)
+                except ValueError as exc:
+                    raise CliError(f"{args.scene}: malformed JSON: {exc}") from None
+                if isinstance(data, dict) and args.duration is not None:
+                    data["duration"] = args.duration
+                reply = run.load_scene(data, file=str(path))
+            else:
+                reply = run.load_scene(xml=text, file=str(path))
+        except CodeFailed as exc:
+            _print_output(run if "run" in locals() else None)
+            raise CodeError(exc.problem) from None
+        scene = _with_duration(Scene.model_validate(reply["scene"]), args.duration)
+        if args.duration is not None and path.suffix.lower() != ".json":
+            run.load_scene(scene.model_dump(mode="json"), file=str(path))
+        return _run(args, scene, _sandbox_states(run, scene.num_steps), out)
+    finally:
+        pool.close()
+
+
+def _sandbox_states(run: SandboxRun, steps: int) -> Iterator[State]:
+    """Every frame, asked for in batches that take about ``_BATCH_SECONDS`` each."""
+    from fosssim.sandbox import CodeFailed
+    from fosssim.server.stepping import SimulationFailed
+    batch, done = 1, 0
+    try:
+        frames = run.advance_full(0)
+        while True:
+            for f in frames:
+                yield State(f.step, f.t, f.x, f.v, f.kinetic, f.potential, f.momentum, f.impulses)
+            _print_output(run)
+            if done >= steps:
+                return
+            start = time.perf_counter()
+            k = min(batch, steps - done)
+            frames = run.advance_full(k)
+            done += k
+            took = time.perf_counter() - start
+            batch = max(1, min(batch * 2, int(batch * _BATCH_SECONDS / max(took, 1e-6))))
+    except SimulationFailed as exc:  # the state blew up: what came before it is kept
+        for f in exc.frames:
+            yield State(f.step, f.t, f.x, f.v, f.kinetic, f.potential, f.momentum, f.impulses)
+        warn(str(exc))
+    except CodeFailed as exc:
+        for f in exc.frames:  # the states computed before the failure are written too
+            yield State(f.step, f.t, f.x, f.v, f.kinetic, f.potential, f.momentum, f.impulses)
+        _print_output(run)
+        raise CodeError(exc.problem) from None
+
+
+def _print_output(run: SandboxRun | None) -> None:
+    if run is not None:
+        text = run.take_output()
+        if text:
+            sys.stdout.write(text)
+            sys.stdout.flush()
+
+
+# --- where the frames go ------------------------------------------------------------------
+
+
+@contextmanager
+def _sink(scene: Scene, out: Path | None, n: int) -> Iterator[Callable[[State], None]]:
+    """A function that writes one frame to ``out`` (.bin as it goes, .npz at the end)."""
+    from fosssim.io.trajectory import BinWriter, NpzWriter
+    if out is None:
+        yield lambda s: None
+        return
+    if out.suffix.lower() == ".bin":
+        try:
+            f = open(out, "wb")
         except OSError as exc:
             raise CliError(f"cannot write {out}: {exc.strerror}") from None
-        writer = BinWriter(bin_file, scene.records_impulses)
-    elif out is not None:
-        npz = NpzWriter(sim.dt, sim.system.n, scene.records_impulses)
-    impulses = 0
-    start = time.perf_counter()
+        writer = BinWriter(f, scene.records_impulses)
+        try:
+            yield lambda s: writer.write(s.x, s.v, s.impulses)
+        finally:
+            f.close()
+        return
+    npz = NpzWriter(scene.integrator.dt, n, scene.records_impulses)
     try:
-        with progress_bar(steps, Path(args.scene).name, not args.quiet) as tick:
-            for frame in sim.frames(steps, tick):
-                impulses += len(frame.impulses)
-                if bin_file is not None:
-                    writer.write(frame.x, frame.v, frame.impulses)
-                elif npz is not None:
-                    npz.write(frame.t, frame.x, frame.v, sim.kinetic_energy(),
-                              sim.potential_energy(), sim.momentum(), frame.impulses)
+        yield lambda s: npz.write(s.t, s.x, s.v, s.kinetic, s.potential, s.momentum, s.impulses)
     finally:
-        if bin_file is not None:
-            bin_file.close()
+        npz.save(out)  # what was computed is kept, also when the code failed
+
+
+def _run(args: argparse.Namespace, scene: Scene, states: Iterator[State], out: Path | None) -> int:
+    steps = scene.num_steps
+    n = len(scene.particles)
+    first: State | None = None
+    last: State | None = None
+    impulses = 0
+    diverged: int | None = None
+    start = time.perf_counter()
+    with _sink(scene, out, n) as write, \
+            progress_bar(steps, Path(args.scene).name, not args.quiet) as tick:
+        for s in states:
+            first = first or s
+            last = s
+            impulses += len(s.impulses)
+            write(s)
+            tick(s.step)
+            if diverged is None and not (_finite(s.x) and _finite(s.v)):
+                diverged = s.step
     wall = time.perf_counter() - start
-    if npz is not None:
-        npz.save(out)  # type: ignore[arg-type]
-    e1 = sim.kinetic_energy() + sim.potential_energy()
+    assert first is not None and last is not None
+    e0, e1 = first.kinetic + first.potential, last.kinetic + last.potential
     rate = steps / wall if wall > 0 else float("inf")
     parts = [f"{Path(args.scene).name}: {steps} steps of {scene.integrator.type} "
-             f"(dt {scene.integrator.dt:g}), {sim.system.n} particles, t = {sim.t:g} s",
+             f"(dt {scene.integrator.dt:g}), {n} particles, t = {last.t:g} s",
              f"{wall:.2f} s ({rate:,.0f} steps/s)",
              f"energy {e0:.6g} -> {e1:.6g}"]
     if scene.records_impulses:
         parts.append(f"{impulses} impulses")
+    if args.code:
+        parts.append(f"code {Path(args.code).name}" + (" (not sandboxed)" if args.no_sandbox
+                                                       else " (sandboxed)"))
     if out is not None:
         parts.append(f"wrote {out}")
     print(", ".join(parts))
-    if sim.diverged_at is not None:
-        warn(f"the simulation blew up at step {sim.diverged_at} (t = {sim.diverged_at * sim.dt:g} s):"
+    if diverged is not None:
+        warn(f"the simulation blew up at step {diverged} (t = {diverged * scene.integrator.dt:g} s):"
              " positions or velocities stopped being finite numbers; try a smaller dt or an"
              " implicit integrator")
     return 0
+
+
+def _finite(a: Any) -> bool:
+    import numpy as np
+    with np.errstate(invalid="ignore"):
+        return bool(np.isfinite(a).all())

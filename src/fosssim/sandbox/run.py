@@ -85,7 +85,10 @@ class SandboxRun:
                                         ("forces", "integrators", "replaced", "all_integrators")}
 
     # --- talking to the worker ---------------------------------------------------------
-    def _ask(self, message: dict[str, Any], during: str) -> tuple[dict[str, Any], bytes]:
+    def _ask(self, message: dict[str, Any], during: str,
+             page: bool = True) -> tuple[dict[str, Any], bytes]:
+        """One request; a ``code_error`` answer raises CodeFailed with its frames (page
+        frames, or whole states as :class:`FullFrame` with ``page`` False)."""
         if self.worker is None or not self.worker.alive:
             gone = self.worker.why_gone() if self.worker is not None else None
             raise CodeFailed({"message": "the code is not running any more"
@@ -104,7 +107,10 @@ class SandboxRun:
         if reply.get("type") == "code_error":
             problem = P.CodeProblem.model_validate(reply.get("problem", {})).model_dump()
             problem["during"] = problem["during"] or during
-            raise CodeFailed(problem, self._split(reply, payload, page=True, strict=False))
+            frames: list[Any] = self._split(reply, payload, page=page, strict=False)
+            if not page:
+                frames = [self._full(f) for f in frames]
+            raise CodeFailed(problem, frames)
         return reply, payload
 
     def _expect(self, reply: dict[str, Any], kind: str) -> None:
@@ -186,9 +192,11 @@ class SandboxRun:
         self.step_index = 0
 
     def _step(self, msg: dict[str, Any], during: str, *, page: bool) -> tuple[dict[str, Any], bytes]:
-        reply, payload = self._ask(msg, during)
+        reply, payload = self._ask(msg, during, page)
         if reply.get("type") == "failed":
-            frames = self._split(reply, payload, page=page, strict=False)
+            frames: list[Any] = self._split(reply, payload, page=page, strict=False)
+            if not page:
+                frames = [self._full(f) for f in frames]
             self.step_index += len(frames) * int(msg.get("every", 1))
             raise SimulationFailed(str(reply.get("message", "the step failed")), frames)
         self._expect(reply, "frames")
