@@ -6,7 +6,15 @@ const server = (globalThis as { process?: { env: Record<string, string | undefin
 
 export default defineConfig({
   base: "./",
-  build: { outDir: "dist", emptyOutDir: true, sourcemap: true, chunkSizeWarningLimit: 600 },
+  build: {
+    outDir: "dist",
+    emptyOutDir: true,
+    sourcemap: true,
+    chunkSizeWarningLimit: 600,
+    // The code editor (CodeMirror and its Python grammar) is a chunk of its own: it changes
+    // less often than the page, so browsers keep it cached across versions.
+    rolldownOptions: { output: { codeSplitting: { groups: [{ name: "codemirror", test: /node_modules[\\/](@codemirror|@lezer|codemirror|crelt|style-mod|w3c-keyname|@marijn)/ }] } } },
+  },
   server: {
     proxy: {
       "/api": server,

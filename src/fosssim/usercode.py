@@ -22,7 +22,7 @@ import numpy as np
 
 from fosssim.catalogue import Catalogue, FloatArray, IntegratorFn
 from fosssim.forces.base import Force
-from fosssim.forces.per_instance import InstanceForce
+from fosssim.forces.per_instance import ForceResultError, InstanceForce
 from fosssim.sparse import Triplets
 
 if TYPE_CHECKING:
@@ -39,7 +39,21 @@ def stub() -> str:
 
 
 class UserCodeError(Exception):
-    """A plug-in broke its contract (a shape, a NaN); the message names it and what was expected."""
+    """A plug-in broke its contract (a shape, a NaN); the message names it and what was expected.
+
+    ``line``: where the plug-in's method is defined in the user's module (the error is
+    found after the method returned, so no frame of the user's is left to point at it).
+    """
+
+    def __init__(self, message: str, line: int | None = None):
+        super().__init__(message)
+        self.line = line
+
+
+def _line_of(fn: Any) -> int | None:
+    """The first line of a function's definition (a decorator's line, if decorated)."""
+    code = getattr(getattr(fn, "__func__", fn), "__code__", None)
+    return code.co_firstlineno if code is not None else None
 
 
 @dataclass
@@ -91,6 +105,8 @@ def _not_finite(a: FloatArray) -> str:
 def checked_force(cls: type[Force]) -> type[Force]:
     """A subclass of the user's force whose results are checked after every call."""
     what = f"force <{cls.xml_name}> ({cls.__name__})"
+    lines = {name: _line_of(getattr(cls, name, None))
+             for name in ("energy", "add_gradient", "add_hess_x", "add_hess_v")}
 
     class Checked(cls):  # type: ignore[valid-type, misc]
         def energy(self, x: FloatArray, v: FloatArray) -> float:
@@ -99,29 +115,31 @@ def checked_force(cls: type[Force]) -> type[Force]:
                 value = float(e)
             except (TypeError, ValueError):
                 raise UserCodeError(f"{what}: energy returned {type(e).__name__} {e!r}; "
-                                    "expected a number") from None
+                                    "expected a number", lines["energy"]) from None
             if not np.isfinite(value):
-                raise UserCodeError(f"{what}: energy returned {value}; expected a finite number")
+                raise UserCodeError(f"{what}: energy returned {value}; expected a finite number",
+                                    lines["energy"])
             return value
 
         def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
             super().add_gradient(x, v, grad)
             if grad.shape != x.shape:
                 raise UserCodeError(f"{what}: add_gradient changed the gradient's shape to "
-                                    f"{grad.shape}; expected {x.shape}")
+                                    f"{grad.shape}; expected {x.shape}", lines["add_gradient"])
             if not np.isfinite(grad).all():
                 raise UserCodeError(f"{what}: after add_gradient {_not_finite(grad)} of the "
-                                    f"gradient (shape {x.shape}, 2 entries per particle)")
+                                    f"gradient (shape {x.shape}, 2 entries per particle)",
+                                    lines["add_gradient"])
 
         def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
             start = len(H.vals)
             super().add_hess_x(x, v, H)
-            _check_triplets(f"{what}: add_hess_x", H, start, x.size)
+            _check_triplets(f"{what}: add_hess_x", H, start, x.size, lines["add_hess_x"])
 
         def add_hess_v(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
             start = len(H.vals)
             super().add_hess_v(x, v, H)
-            _check_triplets(f"{what}: add_hess_v", H, start, x.size)
+            _check_triplets(f"{what}: add_hess_v", H, start, x.size, lines["add_hess_v"])
 
     Checked.__name__ = cls.__name__
     Checked.__qualname__ = cls.__qualname__
@@ -129,39 +147,41 @@ def checked_force(cls: type[Force]) -> type[Force]:
     return Checked
 
 
-def _check_triplets(what: str, H: Triplets, start: int, n: int) -> None:
+def _check_triplets(what: str, H: Triplets, start: int, n: int, line: int | None) -> None:
     for rows, cols, vals in zip(H.rows[start:], H.cols[start:], H.vals[start:]):
         r, c = np.asarray(rows), np.asarray(cols)
         if not (r.shape == c.shape and r.size == vals.size):
             raise UserCodeError(f"{what}: rows, cols and values of one H.add must have as many "
-                                f"entries each; got {r.size}, {c.size} and {vals.size}")
+                                f"entries each; got {r.size}, {c.size} and {vals.size}", line)
         if r.size and (r.min() < 0 or c.min() < 0 or r.max() >= n or c.max() >= n):
             raise UserCodeError(f"{what}: an entry's row or column is outside 0..{n - 1} "
-                                f"(2 per particle)")
+                                f"(2 per particle)", line)
         if not np.isfinite(vals).all():
-            raise UserCodeError(f"{what}: {_not_finite(vals)} of the values added")
+            raise UserCodeError(f"{what}: {_not_finite(vals)} of the values added", line)
 
 
 def checked_integrator(name: str, fn: IntegratorFn) -> IntegratorFn:
     """The user's integrator, its result checked: two finite arrays of the state's shape."""
     what = f"integrator '{name}' ({getattr(fn, '__name__', 'function')})"
+    line = _line_of(fn)
 
     def step(system: System, x: FloatArray, v: FloatArray, dt: float) -> tuple[FloatArray, FloatArray]:
         out = fn(system, x, v, dt)
         if not (isinstance(out, tuple) and len(out) == 2):
             raise UserCodeError(f"{what} returned {type(out).__name__}; expected a pair "
-                                "(x_new, v_new)")
+                                "(x_new, v_new)", line)
         res = []
         for label, a in zip(("x_new", "v_new"), out):
             arr = np.asarray(a, dtype=np.float64) if _numeric(a) else None
             if arr is None:
                 raise UserCodeError(f"{what} returned {label} of type {type(a).__name__}; "
-                                    f"expected a float array of shape {x.shape}")
+                                    f"expected a float array of shape {x.shape}", line)
             if arr.shape != x.shape:
                 raise UserCodeError(f"{what} returned {label} of shape {arr.shape}; expected "
-                                    f"{x.shape} (2 entries per particle, {system.n} particles)")
+                                    f"{x.shape} (2 entries per particle, {system.n} particles)",
+                                    line)
             if not np.isfinite(arr).all():
-                raise UserCodeError(f"{what} returned {label} in which {_not_finite(arr)}")
+                raise UserCodeError(f"{what} returned {label} in which {_not_finite(arr)}", line)
             res.append(arr)
         return res[0], res[1]
 
@@ -190,19 +210,55 @@ def problem_of(exc: BaseException, filename: str, during: str,
                 "column": exc.offset, "traceback": [
                     {"line": exc.lineno or 0, "function": "<module>", "text": text.strip()}],
                 "limit": None, "during": during}
-    entries = [{"line": fs.lineno or 0, "function": fs.name, "text": (fs.line or "").strip()}
+    entries = [{"line": fs.lineno or 0, "function": fs.name,
+                "text": (fs.line or "").strip()[:_TEXT_CHARS]}
                for fs in traceback.extract_tb(exc.__traceback__) if is_user(fs.filename)]
+    # A recursion leaves ~1000 frames of the same few lines: the outermost and innermost
+    # are what tell it (and the answer must stay small: it crosses the sandbox's pipe).
+    if len(entries) > _FRAMES:
+        entries = entries[:_FRAMES // 4] + entries[-(_FRAMES - _FRAMES // 4):]
     message = "".join(traceback.format_exception_only(type(exc), exc)).strip()
+    if len(message) > _MESSAGE_CHARS:
+        message = message[:_MESSAGE_CHARS] + " [...]"
+    line = entries[-1]["line"] if entries else _contract_line(exc, is_user)
     if isinstance(exc, MemoryError):
-        return {"message": "the code asked for more memory than the sandbox allows"
-                + (f" ({message})" if str(exc) else ""), "line": entries[-1]["line"]
-                if entries else None, "column": None, "traceback": entries, "limit": "memory",
-                "during": during}
-    if isinstance(exc, UserCodeError):
-        message = str(exc)
+        return {"message": "memory: the code asked for more memory than the sandbox allows"
+                + (f" ({message})" if str(exc) else ""), "line": line, "column": None,
+                "traceback": entries, "limit": "memory", "during": during}
+    if isinstance(exc, UserCodeError) or getattr(exc, "fosssim_limit", None):
+        message = str(exc)  # says what happened in its own words, without the class name
+    if isinstance(exc, SystemExit):
+        message = (f"SystemExit: the code called sys.exit({exc.code!r}) or raised SystemExit; "
+                   "the simulation went on without it")
     limit = _limit_of(exc)
-    return {"message": message, "line": entries[-1]["line"] if entries else None,
-            "column": None, "traceback": entries, "limit": limit, "during": during}
+    return {"message": message, "line": line, "column": None, "traceback": entries,
+            "limit": limit, "during": during}
+
+
+_FRAMES = 40
+_TEXT_CHARS = 300
+_MESSAGE_CHARS = 4000
+
+
+def _contract_line(exc: BaseException, is_user: Callable[[str], bool]) -> int | None:
+    """Where the plug-in that broke its contract is defined (its frame is gone by then)."""
+    if isinstance(exc, UserCodeError):
+        return exc.line
+    if isinstance(exc, ForceResultError):
+        # Raised by InstanceForce after the user's method returned: the force is the
+        # ``self`` of a frame of the traceback, its method the one the error names.
+        tb = exc.__traceback__
+        while tb is not None:
+            obj = tb.tb_frame.f_locals.get("self")
+            if isinstance(obj, InstanceForce):
+                cls = type(obj)
+                fn = cls._instance_energy if exc.method == "energy" else getattr(cls, exc.method,
+                                                                                  None)
+                code = getattr(fn, "__code__", None)
+                if code is not None and is_user(code.co_filename):
+                    return int(code.co_firstlineno)
+            tb = tb.tb_next
+    return None
 
 
 def _limit_of(exc: BaseException) -> str | None:
@@ -211,6 +267,7 @@ def _limit_of(exc: BaseException) -> str | None:
     if limit is not None:
         return str(limit)
     import errno
-    if isinstance(exc, OSError) and exc.errno == errno.EFBIG:
-        return "file size"
+    if isinstance(exc, OSError):
+        return {errno.EFBIG: "file size", errno.ENOSPC: "file size", errno.EDQUOT: "file size",
+                errno.ENOMEM: "memory", errno.EMFILE: "files"}.get(exc.errno or 0)
     return None

@@ -274,3 +274,51 @@ def test_slow_requests_do_not_hold_up_the_others(client: TestClient, monkeypatch
         release.set()
         worker.join(10)
     assert answers == [422]
+
+
+WIND_TYPE = {"type": "wind", "description": "a push", "has_energy": False, "has_hess_x": False,
+             "has_hess_v": False, "params": [{"name": "strength", "kind": "float",
+                                             "required": True, "default": None,
+                                             "rule": "nonnegative", "doc": ""}]}
+
+
+def test_files_with_the_users_force_types_are_parsed_saved_and_opened(client, workspace) -> None:  # type: ignore[no-untyped-def]
+    xml = ('<scene><duration time="1"/><integrator type="explicit-euler" dt="0.1"/>'
+           '<particle m="1" px="0" py="0" vx="0" vy="0" fixed="0"/><wind strength="2"/></scene>')
+    # Without the description the element is unknown: ignored, as the original does.
+    plain = client.post("/api/parse", json={"text": xml, "format": "xml"}).json()
+    assert plain["scene"]["forces"] == []
+    r = client.post("/api/parse", json={"text": xml, "format": "xml", "forces": [WIND_TYPE]})
+    scene = r.json()["scene"]
+    assert scene["forces"] == [{"type": "wind", "strength": 2.0}]
+    bad = dict(scene, forces=[{"type": "wind", "strength": -1}])
+    r = client.put("/api/scenes/w.json", json={"scene": bad, "forces": [WIND_TYPE]})
+    assert r.status_code == 422 and "must be >= 0" in r.json()["problems"][0]["message"]
+    r = client.put("/api/scenes/w.json", json={"scene": scene, "forces": [WIND_TYPE]})
+    assert r.status_code == 200
+    assert client.get("/api/scenes/w.json").status_code == 422  # unknown to the built-ins
+    r = client.post("/api/open", json={"name": "w.json", "forces": [WIND_TYPE]})
+    assert r.status_code == 200 and r.json()["scene"]["forces"] == scene["forces"]
+    r = client.post("/api/export", json={"scene": scene, "format": "xml", "forces": [WIND_TYPE]})
+    assert '<wind strength="2.0"/>' in r.text
+
+
+def test_code_files_are_listed_read_and_saved(client, workspace) -> None:  # type: ignore[no-untyped-def]
+    (workspace / "sub").mkdir()
+    (workspace / "sub" / "a.py").write_text("print('a')\n")
+    assert client.get("/api/code").json() == {"files": ["sub/a.py"]}
+    assert client.get("/api/code/sub/a.py").json()["source"] == "print('a')\n"
+    r = client.put("/api/code/forces", json={"source": "x = 1\n", "overwrite": False})
+    assert r.json() == {"name": "forces.py"} and (workspace / "forces.py").read_text() == "x = 1\n"
+    r = client.put("/api/code/forces.py", json={"source": "x = 2\n", "overwrite": False})
+    assert r.status_code == 412 and (workspace / "forces.py").read_text() == "x = 1\n"
+    for bad in ("../x.py", ".hidden.py", "/etc/x.py", "a.xml"):
+        r = client.get(f"/api/code/{bad}")
+        assert r.status_code in (400, 404), bad
+    assert client.get("/api/code/nothere.py").status_code == 404
+
+
+def test_info_carries_the_stub_and_the_sandbox(client) -> None:  # type: ignore[no-untyped-def]
+    info = client.get("/api/info").json()
+    assert "@fosssim.register_force" in info["code_stub"]
+    assert info["sandbox"]["enabled"] is True and info["sandbox"]["layers"]

@@ -5,7 +5,8 @@
  * The page owns the scene being edited (the builder's SceneEditor); the server
  * owns the simulation of the last valid version of it. Every valid edit is
  * sent as a `load` (debounced); frames come back into the FrameStore, which
- * the player and the plots read.
+ * the player and the plots read. The code panel's Python runs on the server;
+ * what it defines joins the force types and integrators the builder offers.
  */
 
 import "./style.css";
@@ -15,6 +16,7 @@ import { SceneEditor, emptyScene } from "./builder/model";
 import { problemPath } from "./builder/validate";
 import { Connection, decodeFrame, wsUrl } from "./connection";
 import { $, h } from "./dom";
+import { CodePanel } from "./editor/panel";
 import { FrameStore } from "./frames";
 import { ProblemsError, SAVE_EXISTS, describeProblem, download, exportText, formatOf, parseFile, saveToWorkspace, type Format } from "./io/files";
 import { WebmRecorder, canvasPng, recordGif } from "./io/media";
@@ -27,7 +29,7 @@ import { strainRange } from "./player/strain";
 import { StrainBar } from "./player/strainbar";
 import { View, fitView } from "./player/view";
 import { Plots } from "./plots/plots";
-import type { InfoResponse, LoadedMessage, Scene, ScenesResponse, ServerMessage } from "./protocol";
+import type { InfoResponse, LoadedMessage, Scene, ScenesResponse, ServerMessage, OpenRequest } from "./protocol";
 
 const AUTOSAVE_KEY = "fosssim.autosave";
 const LOAD_DEBOUNCE_MS = 150;
@@ -59,6 +61,7 @@ class App {
   readonly controls: Controls;
   readonly plots: Plots;
   readonly strainBar: StrainBar;
+  readonly code: CodePanel;
   /** The scene the server is simulating (from its `loaded`), and how to draw it. */
   loaded: LoadedMessage | null = null;
   drawing: Drawing | null = null;
@@ -80,6 +83,11 @@ class App {
   private readonly overlayCtx: CanvasRenderingContext2D;
   private firstDrawn = false;
   private fitPending = true;
+  /**
+   * After a `code_error` the next paused `state` is the server stopping the run
+   * (user code failed while stepping), not an answer to the page: stop playing too.
+   */
+  private codeFailed = false;
 
   constructor() {
     this.renderer = new Renderer(this.canvas, $<HTMLCanvasElement>("#view-cpu"));
@@ -89,12 +97,16 @@ class App {
     this.overlayCtx = this.overlay.getContext("2d")!;
     this.connection = new Connection(wsUrl(location), {
       onOpen: () => this.onOpen(),
-      onClose: () => this.setConnection(false),
+      onClose: () => {
+        this.setConnection(false);
+        this.code.disconnected();
+      },
       onMessage: (m) => this.onMessage(m),
       onBinary: (b) => this.onFrame(b),
     });
     this.playback = new Playback({ send: (m) => void this.connection.send(m) });
-    this.forms = new BuilderForms($("#builder"), this.editor, () => this.info, () => (this.fitPending = true),
+    this.code = new CodePanel({ send: (m) => this.connection.send(m), catalogChanged: () => this.onCatalog() });
+    this.forms = new BuilderForms($("#builder"), this.editor, () => this.builderInfo(), () => (this.fitPending = true),
       (text) => this.hint(text));
     this.tools = new CanvasTools(this.overlay, this.editor, {
       view: this.view,
@@ -122,7 +134,7 @@ class App {
     this.connection.connect();
     try {
       this.info = (await (await fetch("api/info")).json()) as InfoResponse;
-      this.editor.setForceTypes(this.info.forces);
+      this.code.setInfo(this.info);
       $("#workspace").textContent = this.info.workspace ? `Workspace: ${this.info.workspace}` : "Built-in gallery";
       ($("#save") as HTMLButtonElement).disabled = !this.info.workspace;
       const scenes = await this.refreshPicker(null);
@@ -156,7 +168,11 @@ class App {
       this.replaceScene(emptyScene(), "untitled", false);
       return;
     }
-    const response = await fetch(`api/scenes/${encodeURIComponent(name)}`);
+    // With the user's force types, the server reads the file knowing them (else they are unknown).
+    const forces = this.code.catalog.userForces;
+    const response = forces.length
+      ? await fetch("api/open", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify({ name, forces } satisfies OpenRequest) })
+      : await fetch(`api/scenes/${encodeURIComponent(name)}`);
     const body = (await response.json()) as { scene?: Scene; problems?: ProblemsError["problems"] };
     if (!response.ok || !body.scene) {
       this.showProblems((body.problems ?? []).map(describeProblem), `${name} could not be opened`);
@@ -193,8 +209,23 @@ class App {
   private onOpen(): void {
     this.setConnection(true);
     this.controls.resendSpeed();
-    // After a reconnect the new session knows nothing: send the scene again.
+    // After a reconnect the new session knows nothing: send the code that ran, then the scene
+    // (which may use the code's forces).
+    const code = this.code.resend();
+    if (code) this.connection.send(code);
     if (this.editor.scene.particles.length > 0 || this.loaded) this.sendLoad(true);
+  }
+
+  /** The server's description with the force types and integrators of the user's code merged in. */
+  private builderInfo(): InfoResponse | null {
+    if (!this.info) return null;
+    return { ...this.info, forces: this.code.catalog.forces, integrators: this.code.catalog.integrators };
+  }
+
+  /** The user's code changed what the builder offers: its forms follow the new declarations. */
+  private onCatalog(): void {
+    this.editor.setForceTypes(this.code.catalog.forces);
+    this.forms.render();
   }
 
   private sendLoad(now: boolean): void {
@@ -213,6 +244,7 @@ class App {
     switch (m.type) {
       case "loaded":
         this.pendingLoad = false;
+        this.codeFailed = false;
         this.loaded = m;
         this.drawing = drawingOf(m.scene, m.triangles);
         this.store.clear(m.n, m.triangles.length);
@@ -236,11 +268,31 @@ class App {
         // The server stops by itself at the end of the scene's duration; other
         // `state`s (after load, pause) answer the page's own requests.
         if (!m.playing && this.loaded && m.step >= this.loaded.num_steps && this.playback.following) this.playback.playing = false;
+        if (!m.playing && this.codeFailed) this.playback.playing = false;
+        this.codeFailed = false;
         break;
       case "error":
         this.playback.playing = false;
         this.showProblems([m.message], "The simulation stopped");
         break;
+      case "code_loaded":
+        this.code.onCodeLoaded(m);
+        break;
+      case "code_error":
+        // Frames computed before the failure stay; the last good state remains on screen.
+        this.codeFailed = true;
+        this.code.onCodeError(m);
+        break;
+      case "output":
+        this.code.onOutput(m);
+        break;
+      case "derivatives":
+        this.code.onDerivatives(m);
+        break;
+      default: {
+        const unknown: never = m;
+        console.warn("unknown message from the server", unknown);
+      }
     }
   }
 
@@ -336,7 +388,6 @@ class App {
     $("#export-png").addEventListener("click", () => void this.exportPng());
     $("#export-gif").addEventListener("click", () => void this.exportGif());
     $("#export-webm").addEventListener("click", () => void this.toggleWebm());
-    $("#code-toggle").addEventListener("click", () => $("#code-panel").classList.toggle("open"));
     $("#undo").addEventListener("click", () => this.undo(false));
     $("#redo").addEventListener("click", () => this.undo(true));
     window.addEventListener("keydown", (e) => {
@@ -383,7 +434,7 @@ class App {
 
   async importFile(file: File): Promise<void> {
     try {
-      const scene = await parseFile(file);
+      const scene = await parseFile(file, this.code.catalog.userForces);
       this.replaceScene(scene, file.name, true);
     } catch (err) {
       if (err instanceof ProblemsError) this.showProblems(err.problems.map(describeProblem), `${file.name} could not be opened`);
@@ -398,7 +449,7 @@ class App {
   private async exportScene(format: Format): Promise<void> {
     if (this.refuseInvalid("Not exported")) return;
     try {
-      const text = await exportText(this.editor.scene, format);
+      const text = await exportText(this.editor.scene, format, this.code.catalog.userForces);
       download(new Blob([text], { type: format === "xml" ? "application/xml" : "application/json" }), `${this.baseName()}.${format}`);
     } catch (err) {
       this.showProblems(err instanceof ProblemsError ? err.problems.map(describeProblem) : [String(err)], "Could not export the scene");
@@ -416,11 +467,11 @@ class App {
     try {
       let saved: string;
       try {
-        saved = await saveToWorkspace(name, scene, format, isFile);
+        saved = await saveToWorkspace(name, scene, format, isFile, this.code.catalog.userForces);
       } catch (err) {
         if (!(err instanceof ProblemsError && err.status === SAVE_EXISTS)) throw err;
         if (!confirm(`${name} exists already in the workspace. Replace it?`)) return;
-        saved = await saveToWorkspace(name, scene, format, true);
+        saved = await saveToWorkspace(name, scene, format, true, this.code.catalog.userForces);
       }
       this.sceneName = saved;
       $("#scene-name").textContent = saved;
@@ -674,6 +725,13 @@ class App {
       /** Strain (T float32 as numbers) of the frame shown, [] without triangles. */
       strain: () => (app.store.count && app.store.triangles ? Array.from(app.store.strain(Math.min(app.playback.index, app.store.count - 1))) : []),
       get triangles() { return app.loaded?.triangles ?? []; },
+      /** The code panel: its text, what runs, its file, the status line and the cursor's line. */
+      code: {
+        get text() { return app.code.editor.text; },
+        get state() { return app.code.state; },
+        get forceTypes() { return app.code.catalog.forces.map((f) => f.type); },
+        get integrators() { return app.code.catalog.integrators; },
+      },
     };
   }
 }

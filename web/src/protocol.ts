@@ -32,11 +32,15 @@ export const CODE_SUFFIX = ".py";
 /** Finite-difference checks of every force's gradient and Hessians at the current state. */
 export interface CheckDerivativesMessage {
   type: "check_derivatives";
+  /** echoed in the answer (derivatives or code_error) */
+  id: number;
 }
 
 /** The user's code failed or hit a limit; frames sent before it are kept. */
 export interface CodeErrorMessage {
   type: "code_error";
+  /** the `code` or `check_derivatives` message this answers; null for a failure while stepping or loading a scene */
+  id: number | null;
   problem: CodeProblem;
 }
 
@@ -56,6 +60,8 @@ export interface CodeFilesResponse {
 /** The user's module ran; what it added (the builder offers its forces). */
 export interface CodeLoadedMessage {
   type: "code_loaded";
+  /** the `code` message this answers */
+  id: number;
   /** the force types the code defines */
   forces: ForceType[];
   /** the integrator names the code defines */
@@ -79,6 +85,8 @@ export interface CodeMessage {
   source: string;
   /** the name tracebacks give the module */
   filename: string;
+  /** echoed in the answer (code_loaded or code_error) */
+  id: number;
 }
 
 /** What went wrong in the user's code, or which limit it hit. */
@@ -118,6 +126,8 @@ export interface DerivativeProblem {
 /** The result of ``check_derivatives``. */
 export interface DerivativesMessage {
   type: "derivatives";
+  /** the `check_derivatives` message this answers */
+  id: number;
   ok: boolean;
   /** one line per force type: what was checked */
   checked: string[];
@@ -216,6 +226,17 @@ export interface MeshRequest {
 /** The body as a scene (no gravity, implicit Euler): the page appends its parts. */
 export interface MeshResponse {
   scene: Scene;
+}
+
+/**
+ * ``POST /api/open``: a workspace scene read with the user's force types known.
+ *
+ * (``GET /api/scenes/{name}`` reads with the built-ins only.) Answered as that GET.
+ */
+export interface OpenRequest {
+  name: string;
+  /** force types of the user's code (as in `code_loaded`), accepted as known types: their declared parameters are checked, their own rules in the worker */
+  forces: ForceType[];
 }
 
 /** What the user's code printed (stdout and stderr), in order. */

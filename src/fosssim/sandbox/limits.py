@@ -90,6 +90,19 @@ def become_nobody(root: str) -> None:
 
 
 _CLONE_THREAD = 0x00010000
+_CLONE_NEWNET = 0x40000000
+_F_SETOWN, _F_SETSIG, _F_SETOWN_EX = 8, 10, 15
+
+
+def unshare_network() -> bool:
+    """As root outside bubblewrap: a new, empty network namespace (only a down loopback).
+
+    Inside bubblewrap the worker is in one already, and lacks the right to make another:
+    False then, and nothing changed.
+    """
+    import ctypes
+    libc = ctypes.CDLL(None, use_errno=True)
+    return libc.unshare(_CLONE_NEWNET) == 0
 
 
 def install_seccomp() -> None:
@@ -116,12 +129,20 @@ def install_seccomp() -> None:
     f.add_rule(deny, "tgkill", sc.Arg(0, sc.NE, me))
     f.add_rule(deny, "rt_sigqueueinfo", sc.Arg(0, sc.NE, me))
     f.add_rule(deny, "rt_tgsigqueueinfo", sc.Arg(0, sc.NE, me))
+    # ... nor through a pidfd, nor as SIGIO/SIGURG to an owner set with fcntl (kill's
+    # permission rule would let these reach processes of the same user).
+    for cmd in (_F_SETOWN, _F_SETSIG, _F_SETOWN_EX):
+        f.add_rule(deny, "fcntl", sc.Arg(1, sc.EQ, cmd))
     for call in ("ptrace", "process_vm_readv", "process_vm_writev", "mount", "umount2",
                  "pivot_root", "chroot", "unshare", "setns", "keyctl", "add_key",
                  "request_key", "bpf", "perf_event_open", "userfaultfd", "reboot",
                  "kexec_load", "init_module", "finit_module", "delete_module", "swapon",
                  "swapoff", "setuid", "setgid", "setreuid", "setregid", "setresuid",
-                 "setresgid", "setgroups", "personality", "io_uring_setup"):
+                 "setresgid", "setgroups", "personality", "io_uring_setup",
+                 "pidfd_open", "pidfd_send_signal", "pidfd_getfd", "kcmp", "process_madvise",
+                 "open_by_handle_at", "name_to_handle_at", "fsopen", "fsmount", "fsconfig",
+                 "fspick", "open_tree", "move_mount", "mount_setattr", "quotactl", "acct",
+                 "syslog", "ioperm", "iopl", "vhangup", "uselib", "lookup_dcookie"):
         try:
             f.add_rule(deny, call)
         except (ValueError, OSError):  # a call this kernel does not have
@@ -133,6 +154,7 @@ def confine(limits: Limits, tmpdir: str, *, as_root: bool, seccomp: bool) -> lis
     """Put this process under the sandbox's limits; returns what could not be applied."""
     missing: list[str] = []
     if as_root:
+        unshare_network()  # no-op (refused) inside bubblewrap, which has done it
         become_nobody(tmpdir)
     else:
         os.chdir(tmpdir)

@@ -31,6 +31,17 @@ __all__ = ["WorkerProcess", "WorkerPool", "WorkerGone", "worker_pids"]
 log = logging.getLogger("fosssim.sandbox")
 WORKER_MODULE = "fosssim.sandbox.worker"
 _READY_SECONDS = 120.0  # importing numpy on a machine loaded by many starting workers
+# The worker's folder, as the parent walks it (after each request, and while one runs):
+# more entries or deeper nesting than this is a limit hit, so that the walk is always
+# whole and quick (a path too long to lstat, or a tree deeper than Python's recursion,
+# must not hide files from the size check or break the clean-up).
+MAX_ENTRIES = 10_000
+MAX_DEPTH = 32
+_WATCH_SECONDS = 0.25
+_DIR_FLAGS = os.O_RDONLY | os.O_DIRECTORY | os.O_NOFOLLOW
+# JSON an answer may hold beyond what the request itself sent (a loaded scene comes back
+# with its defaults filled in; output, tracebacks and force descriptions are small).
+_REPLY_JSON = 16 << 20
 
 
 class WorkerGone(Exception):
@@ -59,6 +70,114 @@ def _env() -> dict[str, str]:
         if k in os.environ:
             env[k] = os.environ[k]
     return env
+
+
+def hard_seconds(seconds: float) -> float:
+    """When the parent kills a request of ``seconds``: the worker's own deadline comes first
+    (it tells the user's line); this one is for code that does not give control back."""
+    return seconds + max(1.0, 0.1 * seconds)
+
+
+def folder_usage(root: str) -> tuple[int, int, bool]:
+    """(bytes, entries, whether the walk stopped at a limit) of the folder ``root``.
+
+    Without recursion and through directory descriptors: no symlink is followed, a long
+    path never fails, and nothing is skipped. Stops at MAX_ENTRIES entries or MAX_DEPTH
+    levels (the third value is then True): what is past them cannot be counted cheaply.
+    """
+    total = entries = 0
+    try:
+        top = os.open(root, _DIR_FLAGS)
+    except OSError:
+        return 0, 0, False
+    stack: list[tuple[int, Any]] = [(top, os.scandir(top))]
+    try:
+        while stack:
+            fd, it = stack[-1]
+            entry = next(it, None)
+            if entry is None:
+                it.close()
+                os.close(fd)
+                stack.pop()
+                continue
+            entries += 1
+            if entries > MAX_ENTRIES:
+                return total, entries, True
+            try:
+                st = entry.stat(follow_symlinks=False)
+            except OSError:
+                continue
+            total += st.st_size
+            if entry.is_dir(follow_symlinks=False):
+                if len(stack) >= MAX_DEPTH:
+                    return total, entries, True
+                try:
+                    sub = os.open(entry.name, _DIR_FLAGS, dir_fd=fd)
+                except OSError:  # replaced meanwhile, or unreadable: counted by its size
+                    continue
+                try:
+                    stack.append((sub, os.scandir(sub)))
+                except OSError:
+                    os.close(sub)
+    finally:
+        for fd, it in stack:
+            it.close()
+            os.close(fd)
+    return total, entries, False
+
+
+def remove_tree(root: str) -> None:
+    """Delete the folder ``root`` and everything in it, of any depth, following no symlink.
+
+    Each folder's subfolders are first moved up into ``root``, so nesting never grows past
+    two levels and nothing recurses (``shutil.rmtree`` recurses: a tree a few thousand
+    folders deep made it raise RecursionError and leave everything behind).
+    """
+    try:
+        top = os.open(root, _DIR_FLAGS)
+    except OSError:
+        return
+    moved = 0
+    try:
+        while True:
+            with os.scandir(top) as it:
+                names = [(e.name, e.is_dir(follow_symlinks=False)) for e in it]
+            if not names:
+                break
+            progress = False
+            for name, is_dir in names:
+                try:
+                    if not is_dir:
+                        os.unlink(name, dir_fd=top)
+                        progress = True
+                        continue
+                    os.chmod(name, 0o700, dir_fd=top)  # the code may have taken our rights
+                    sub = os.open(name, _DIR_FLAGS, dir_fd=top)
+                    try:
+                        with os.scandir(sub) as it:
+                            inner = [(e.name, e.is_dir(follow_symlinks=False)) for e in it]
+                        for child, child_is_dir in inner:
+                            if child_is_dir:
+                                moved += 1
+                                os.rename(child, f".fosssim-rm-{moved}", src_dir_fd=sub,
+                                          dst_dir_fd=top)
+                            else:
+                                os.unlink(child, dir_fd=sub)
+                    finally:
+                        os.close(sub)
+                    os.rmdir(name, dir_fd=top)
+                    progress = True
+                except OSError:
+                    continue
+            if not progress:
+                log.warning("could not remove everything in %s", root)
+                break
+    finally:
+        os.close(top)
+    try:
+        os.rmdir(root)
+    except OSError:
+        pass
 
 
 def _bwrap_argv(caps: Capabilities, tmpdir: str) -> list[str]:
@@ -115,10 +234,15 @@ class WorkerProcess:
                                      start_new_session=True)
         os.close(to_child_r)
         os.close(from_child_w)
+        os.set_blocking(self._to_child, False)  # written with a deadline (wire.send)
         self.ready = False
         self.pid: int | None = None  # the worker's own pid, in its namespace
         self.killed_for: dict[str, Any] | None = None
-        self._lock = threading.Lock()
+        self.busy_since: float | None = None
+        """``time.monotonic()`` when the request in progress was sent (None: idle)."""
+        self._lock = threading.Lock()  # held by the one request in progress
+        self._cleanup_pending = False
+        self._cleaned = False
 
     # --- talking ---------------------------------------------------------------------
     def wait_ready(self, timeout: float = _READY_SECONDS) -> None:
@@ -144,45 +268,79 @@ class WorkerProcess:
             text = ""
         return f"It said: {text}" if text else ""
 
-    def request(self, message: dict[str, Any], timeout: float | None = None) -> tuple[dict[str, Any], bytes]:
-        """Send ``message``; the answer, or WorkerGone (the worker is then dead)."""
+    def request(self, message: dict[str, Any], timeout: float | None = None, *,
+                max_binary: int = wire.MAX_BINARY) -> tuple[dict[str, Any], bytes]:
+        """Send ``message``; the answer, or WorkerGone (the worker is then dead).
+
+        ``max_binary``: the most bytes of frames the answer may carry (the caller knows how
+        many frames of what size it asked for); more is an answer that makes no sense.
+        """
         with self._lock:
-            if self.proc.poll() is not None or self.killed_for is not None:
-                raise WorkerGone(self.why_gone())
-            seconds = self.limits.call_seconds if timeout is None else timeout
             try:
-                wire.send(self._to_child, message)
-                reply, payload = wire.receive(self._from_child, time.monotonic() + seconds)
-            except wire.WireTimeout:
-                self.kill(_problem(f"time: the code ran for more than {seconds:g} s without "
-                                   "finishing (an endless loop?); the sandbox stopped it", "time"))
-                raise WorkerGone(self.why_gone()) from None
-            except wire.WireError as exc:
-                try:  # a closed pipe is a worker that is ending: learn how it ended
-                    self.proc.wait(timeout=5)
-                except subprocess.TimeoutExpired:
-                    pass
-                if self.proc.poll() is None and self.killed_for is None:
-                    self.kill(_problem(f"crash: the worker sent something that is not an "
-                                       f"answer ({exc})", "crash"))
-                self.why_gone()
-                self.kill()
-                raise WorkerGone(self.why_gone()) from None
-            self._check_folder()
-            return reply, payload
+                return self._request(message, timeout, max_binary)
+            finally:
+                self.busy_since = None
+                if self._cleanup_pending:  # killed from another thread meanwhile
+                    self._cleanup()
+
+    def _request(self, message: dict[str, Any], timeout: float | None,
+                 max_binary: int) -> tuple[dict[str, Any], bytes]:
+        """The body of :meth:`request`, under its lock."""
+        if self.proc.poll() is not None or self.killed_for is not None:
+            raise WorkerGone(self.why_gone())
+        seconds = self.limits.call_seconds if timeout is None else timeout
+        try:
+            self.busy_since = time.monotonic()
+            deadline = self.busy_since + hard_seconds(seconds)
+            sent = wire.send(self._to_child, message, deadline=deadline)
+            reply, payload = wire.receive(self._from_child, deadline,
+                                          max_json=_REPLY_JSON + 4 * sent, max_binary=max_binary)
+        except wire.WireTimeout:
+            self.kill(_problem(f"time: the code ran for more than {seconds:g} s without "
+                               "finishing (an endless loop?); the sandbox stopped it", "time"))
+            raise WorkerGone(self.why_gone()) from None
+        except wire.WireError as exc:
+            try:  # a closed pipe is a worker that is ending: learn how it ended
+                self.proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                pass
+            if self.proc.poll() is None and self.killed_for is None:
+                self.kill(_problem(f"crash: the worker sent something that is not an "
+                                   f"answer ({exc})", "crash"))
+            self.why_gone()
+            self.kill()
+            raise WorkerGone(self.why_gone()) from None
+        self._check_folder()
+        return reply, payload
+
+    def folder_problem(self) -> dict[str, Any] | None:
+        """The limit the worker's folder is over, if any (the folder is walked whole)."""
+        total, entries, stopped = folder_usage(self.tmpdir)
+        if stopped:
+            return _problem(f"files: the code's folder holds more than {MAX_ENTRIES} files "
+                            f"and folders, or folders nested more than {MAX_DEPTH} deep",
+                            "files")
+        if total > self.limits.folder_bytes:
+            return _problem(f"file size: the code's files take {_mib(total)}, more than the "
+                            f"{_mib(self.limits.folder_bytes)} its folder may hold", "file size")
+        return None
 
     def _check_folder(self) -> None:
-        total = 0
-        for dirpath, _dirs, files in os.walk(self.tmpdir):
-            for f in files:
-                try:
-                    total += os.lstat(os.path.join(dirpath, f)).st_size
-                except OSError:
-                    pass
-        if total > self.limits.folder_bytes:
-            self.kill(_problem(f"file size: the code's files take {_mib(total)}, more than the "
-                               f"{_mib(self.limits.folder_bytes)} its folder may hold", "file size"))
+        problem = self.folder_problem()
+        if problem is not None:
+            self.kill(problem)
             raise WorkerGone(self.why_gone())
+
+    def terminate(self, reason: dict[str, Any]) -> None:
+        """End the process now, from any thread; the thread of the request in progress
+        (which then reads the end of the pipe) tells ``reason`` and cleans up."""
+        if self.killed_for is None:
+            self.killed_for = reason
+        if self.proc.poll() is None:
+            try:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                self.proc.kill()
 
     # --- ending ----------------------------------------------------------------------
     def kill(self, reason: dict[str, Any] | None = None) -> None:
@@ -203,6 +361,22 @@ class WorkerProcess:
             self.proc.wait(timeout=10)
         except subprocess.TimeoutExpired:  # pragma: no cover - SIGKILL is not refused
             log.warning("worker %d did not end", self.proc.pid)
+        # The pipes are closed only by the thread that uses them: closed under a request
+        # in progress in another thread, their numbers could be reused by the next worker's
+        # pipes, and that request would read another session's answers.
+        if self._lock.acquire(blocking=False):
+            try:
+                self._cleanup()
+            finally:
+                self._lock.release()
+        else:
+            self._cleanup_pending = True
+
+    def _cleanup(self) -> None:
+        """Close the pipes, delete the folder and the log (once; the process is dead)."""
+        if self._cleaned:
+            return
+        self._cleaned = True
         for fd in (self._to_child, self._from_child):
             if fd >= 0:
                 try:
@@ -210,7 +384,7 @@ class WorkerProcess:
                 except OSError:
                     pass
         self._to_child = self._from_child = -1
-        shutil.rmtree(self.tmpdir, ignore_errors=True)
+        remove_tree(self.tmpdir)
         try:
             self._stderr.close()
             os.unlink(self._stderr.name)
@@ -263,6 +437,26 @@ class WorkerPool:
         self.live: set[WorkerProcess] = set()
         self.closed = False
         self._fill()
+        threading.Thread(target=self._watch, name="fosssim-sandbox-watch", daemon=True).start()
+
+    def _watch(self) -> None:
+        """Walk the folders of workers busy with a request, a few times a second.
+
+        The check after each request bounds what a folder keeps; this bounds what a single
+        long request can write before it (else ``call_seconds`` of writing at disk speed,
+        gigabytes, in files each under the size limit).
+        """
+        while not self.closed:
+            time.sleep(_WATCH_SECONDS)
+            with self._lock:
+                busy = [w for w in self.live if w.busy_since is not None]
+            for w in busy:
+                try:
+                    problem = w.folder_problem() if w.alive else None
+                    if problem is not None:
+                        w.terminate(problem)
+                except Exception:  # noqa: BLE001 - a folder being deleted meanwhile
+                    log.debug("watching a worker's folder failed", exc_info=True)
 
     def _start(self) -> WorkerProcess:
         w = WorkerProcess(self.limits, self.caps)
@@ -306,7 +500,10 @@ class WorkerPool:
             workers = list(self.live)
             self._spare.clear()
         for w in workers:
-            self.release(w)
+            try:
+                self.release(w)
+            except Exception:  # noqa: BLE001 - one worker's clean-up must not spare the others
+                log.exception("ending a worker failed")
 
 
 def worker_pids() -> list[int]:

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fosssim.impulse import Impulse
+from fosssim.sandbox import wire
 from fosssim.sandbox.pool import WorkerGone, WorkerPool, WorkerProcess
 from fosssim.scene import Problem, SceneError
 from fosssim.server import protocol as P
@@ -77,18 +78,28 @@ class SandboxRun:
             self.worker = pool.acquire()
         except WorkerGone as exc:
             raise CodeFailed({**exc.problem, "during": "starting the sandbox"}, alive=False) from None
-        reply, _ = self._ask({"type": "start", "source": source, "filename": filename,
-                              "limits": pool.limits.to_dict(), "chroot": chroot,
-                              "seccomp": pool.caps.seccomp}, "loading the code")
-        self._expect(reply, "code_loaded")
+        try:
+            reply, _ = self._ask({"type": "start", "source": source, "filename": filename,
+                                  "limits": pool.limits.to_dict(), "chroot": chroot,
+                                  "seccomp": pool.caps.seccomp}, "loading the code", frames=0)
+            self._expect(reply, "code_loaded")
+        except BaseException:
+            # Nobody holds a run that failed to start: its worker would live on, unreachable,
+            # until the pool closes (one more per syntax error sent).
+            self.close()
+            raise
         self.summary: dict[str, Any] = {k: reply[k] for k in
                                         ("forces", "integrators", "replaced", "all_integrators")}
 
     # --- talking to the worker ---------------------------------------------------------
     def _ask(self, message: dict[str, Any], during: str,
-             page: bool = True) -> tuple[dict[str, Any], bytes]:
+             page: bool = True, frames: int | None = None) -> tuple[dict[str, Any], bytes]:
         """One request; a ``code_error`` answer raises CodeFailed with its frames (page
-        frames, or whole states as :class:`FullFrame` with ``page`` False)."""
+        frames, or whole states as :class:`FullFrame` with ``page`` False).
+
+        ``frames``: how many page frames the answer may carry at most (None: no fixed
+        bound, as for whole states); a worker sending more bytes is one that makes no sense.
+        """
         if self.worker is None or not self.worker.alive:
             gone = self.worker.why_gone() if self.worker is not None else None
             raise CodeFailed({"message": "the code is not running any more"
@@ -96,8 +107,9 @@ class SandboxRun:
                               + ": press Run to start it again", "line": None, "column": None,
                               "traceback": [], "limit": gone["limit"] if gone else None,
                               "during": during}, alive=False)
+        limit = wire.MAX_BINARY if frames is None else frames * self._frame_bytes()
         try:
-            reply, payload = self.worker.request(message)
+            reply, payload = self.worker.request(message, max_binary=limit)
         except WorkerGone as exc:
             self.close()
             raise CodeFailed({**exc.problem, "during": during}, alive=False) from None
@@ -107,10 +119,15 @@ class SandboxRun:
         if reply.get("type") == "code_error":
             problem = P.CodeProblem.model_validate(reply.get("problem", {})).model_dump()
             problem["during"] = problem["during"] or during
-            frames: list[Any] = self._split(reply, payload, page=page, strict=False)
+            before: list[Any] = self._split(reply, payload, page=page, strict=False)
             if not page:
-                frames = [self._full(f) for f in frames]
-            raise CodeFailed(problem, frames)
+                before = [self._full(f) for f in before]
+            if problem["limit"] == "time":
+                # Interrupted anywhere (inside the simulation's own update, say): its state is
+                # not to be trusted, and a time limit ends the worker, as it always did.
+                self.close()
+                raise CodeFailed(problem, before, alive=False)
+            raise CodeFailed(problem, before)
         return reply, payload
 
     def _expect(self, reply: dict[str, Any], kind: str) -> None:
@@ -139,12 +156,15 @@ class SandboxRun:
             frames.append(payload[at:at + s])
             at += s
         if page:
-            want = P.FRAME_HEADER_BYTES + 8 * self.n + 4 * len(self.triangles)
+            want = self._frame_bytes()
             if any(len(f) != want for f in frames):
                 if strict:
                     self._broken(f"a frame of {sizes[0]} bytes, expected {want}")
                 return []
         return frames
+
+    def _frame_bytes(self) -> int:
+        return P.FRAME_HEADER_BYTES + 8 * self.n + 4 * len(self.triangles)
 
     def take_output(self) -> str:
         out, self.output = "".join(self.output), []
@@ -159,7 +179,7 @@ class SandboxRun:
             msg["xml"] = xml
         else:
             msg["scene"] = scene
-        reply, _ = self._ask(msg, "loading the scene")
+        reply, _ = self._ask(msg, "loading the scene", frames=0)
         if reply.get("type") == "problems":
             raise SceneError([Problem(str(p.get("kind", "scene")), p.get("index"),
                                       p.get("attribute"), str(p.get("message", "")),
@@ -180,19 +200,21 @@ class SandboxRun:
 
     def advance(self, steps: int, every: int) -> list[bytes]:
         reply, payload = self._step({"type": "advance", "steps": steps, "every": every},
-                                    f"step {self.step_index + 1}", page=True)
+                                    f"step {self.step_index + 1}", page=True,
+                                    frames=_frame_count(steps, every))
         return self._split(reply, payload, page=True)
 
     def frame(self) -> bytes:
-        reply, payload = self._step({"type": "frame"}, "drawing", page=True)
+        reply, payload = self._step({"type": "frame"}, "drawing", page=True, frames=1)
         return self._split(reply, payload, page=True)[0]
 
     def reset(self) -> None:
-        self._step({"type": "reset"}, "reset", page=True)
+        self._step({"type": "reset"}, "reset", page=True, frames=1)
         self.step_index = 0
 
-    def _step(self, msg: dict[str, Any], during: str, *, page: bool) -> tuple[dict[str, Any], bytes]:
-        reply, payload = self._ask(msg, during, page)
+    def _step(self, msg: dict[str, Any], during: str, *, page: bool,
+              frames: int | None = None) -> tuple[dict[str, Any], bytes]:
+        reply, payload = self._ask(msg, during, page, frames if page else None)
         if reply.get("type") == "failed":
             frames: list[Any] = self._split(reply, payload, page=page, strict=False)
             if not page:
@@ -229,12 +251,21 @@ class SandboxRun:
         return FullFrame(int(step), t, ke, pe, (px, py), x, v, imps)
 
     def check_derivatives(self) -> dict[str, Any]:
-        reply, _ = self._ask({"type": "check_derivatives"}, "checking derivatives")
+        reply, _ = self._ask({"type": "check_derivatives"}, "checking derivatives", frames=0)
         self._expect(reply, "derivatives")
         return P.DerivativesMessage.model_validate(
-            {k: reply[k] for k in ("ok", "checked", "problems") if k in reply}).model_dump()
+            {k: reply[k] for k in ("ok", "checked", "problems") if k in reply}).model_dump(
+                include={"ok", "checked", "problems"})
 
     def close(self) -> None:
         """End the worker (the handle stays, to tell why it is gone)."""
         if self.worker is not None:
             self.pool.release(self.worker)
+
+
+def _frame_count(steps: int, every: int) -> int:
+    """Frames the worker sends for ``advance``: one every ``every`` steps, and the last."""
+    if steps <= 0:
+        return 1
+    every = max(1, every)
+    return steps // every + (1 if steps % every else 0)

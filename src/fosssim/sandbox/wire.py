@@ -31,16 +31,29 @@ class WireTimeout(WireError):
     """No whole message arrived before the deadline."""
 
 
-def send(fd: int, message: dict[str, Any], payload: bytes = b"") -> None:
-    """Write one message (blocking until the pipe took all of it)."""
+def send(fd: int, message: dict[str, Any], payload: bytes = b"",
+         deadline: float | None = None) -> int:
+    """Write one message; the JSON part's size.
+
+    With a ``deadline`` (a ``time.monotonic()`` time) ``fd`` should be non-blocking: a
+    peer that stopped reading (a worker that stopped itself, say) makes it a WireTimeout
+    instead of a write blocked for ever on a full pipe.
+    """
     body = json.dumps(message, separators=(",", ":"), allow_nan=True).encode("utf-8")
     data = memoryview(_HEADER.pack(len(body), len(payload)) + body + payload)
     while data:
+        if deadline is not None:
+            wait = deadline - time.monotonic()
+            if wait <= 0 or not select.select([], [fd], [], wait)[1]:
+                raise WireTimeout("the other side took nothing before the deadline")
         try:
             n = os.write(fd, data)
+        except BlockingIOError:
+            continue
         except BrokenPipeError:
             raise WireError("the other side closed the pipe") from None
         data = data[n:]
+    return len(body)
 
 
 def _read_exactly(fd: int, size: int, deadline: float | None) -> bytes:
@@ -59,16 +72,23 @@ def _read_exactly(fd: int, size: int, deadline: float | None) -> bytes:
     return b"".join(parts)
 
 
-def receive(fd: int, deadline: float | None = None) -> tuple[dict[str, Any], bytes]:
-    """Read one message; ``deadline`` is a ``time.monotonic()`` time, or None to wait."""
+def receive(fd: int, deadline: float | None = None, *, max_json: int = MAX_JSON,
+            max_binary: int = MAX_BINARY) -> tuple[dict[str, Any], bytes]:
+    """Read one message; ``deadline`` is a ``time.monotonic()`` time, or None to wait.
+
+    ``max_json`` and ``max_binary`` bound the two parts (the parent passes what the answer
+    to its request can hold: a worker must not make it buffer a gigabyte it never asked for).
+    """
     n_json, n_bin = _HEADER.unpack(_read_exactly(fd, _HEADER.size, deadline))
-    if n_json > MAX_JSON or n_bin > MAX_BINARY:
+    if n_json > min(max_json, MAX_JSON) or n_bin > min(max_binary, MAX_BINARY):
         raise WireError(f"a message of {n_json + n_bin} bytes is larger than allowed")
     body = _read_exactly(fd, n_json, deadline)
     payload = _read_exactly(fd, n_bin, deadline) if n_bin else b""
     try:
         message = json.loads(body)
-    except ValueError:
+    except (ValueError, RecursionError):
+        # RecursionError: "[[[[...]]]]" nested deeper than the decoder goes. Like any other
+        # garbage it must come out as a WireError, not as an exception the caller never expects.
         raise WireError("a message that is not JSON") from None
     if not isinstance(message, dict) or not isinstance(message.get("type"), str):
         raise WireError("a message without a type")

@@ -25,7 +25,9 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import io  # noqa: E402
 import json  # noqa: E402
+import signal  # noqa: E402
 import struct  # noqa: E402
+import threading  # noqa: E402
 import time  # noqa: E402
 from typing import Any  # noqa: E402
 
@@ -90,6 +92,9 @@ def _audit(tmpdir_prefix: str) -> Any:
             if pid != os.getpid():
                 raise Refused("processes", "processes: the sandbox does not let the code "
                               "signal other processes")
+        if event == "os.killpg":  # a whole group: never only itself
+            raise Refused("processes", "processes: the sandbox does not let the code "
+                          "signal other processes")
         if event == "open" and args and isinstance(args[0], (str, bytes)):
             path = os.fsdecode(args[0])
             full = os.path.normpath(os.path.join(os.getcwd(), path))
@@ -110,6 +115,72 @@ def _writes(args: tuple[Any, ...]) -> bool:
     if isinstance(mode, str):
         return any(c in mode for c in "wax+")
     return bool(isinstance(flags, int) and flags & (os.O_WRONLY | os.O_RDWR | os.O_CREAT))
+
+
+class TimeLimit(BaseException):
+    """Raised in the user's code when a request ran past its time (see :class:`Deadline`).
+
+    A BaseException, so that the code's own ``except Exception`` does not swallow it.
+    """
+
+    fosssim_limit = "time"
+
+
+class Deadline:
+    """The worker's own clock on each request: at ``call_seconds`` it interrupts the code
+    where it is, so that the time limit is told at the user's line.
+
+    A thread waits for the deadline and signals the main thread (SIGUSR1, to itself:
+    what the seccomp filter allows); the handler raises :class:`TimeLimit` there if a
+    request is still running. Code that never gives control back to Python (a long C
+    call), or that catches TimeLimit, is killed by the parent a little later
+    (:func:`.pool.hard_seconds`).
+    """
+
+    SIGNAL = signal.SIGUSR1
+
+    def __init__(self, seconds: float):
+        self.seconds = seconds
+        self.active = False  # a request runs; set and read in the main thread only
+        self._until: float | None = None
+        self._fired = False
+        self._cond = threading.Condition()
+        self._main = threading.get_ident()
+        signal.signal(self.SIGNAL, self._on_signal)
+        threading.Thread(target=self._run, name="fosssim-deadline", daemon=True).start()
+
+    def arm(self) -> None:
+        with self._cond:
+            self._fired = False
+            self._until = time.monotonic() + self.seconds
+            self._cond.notify()
+        self.active = True
+
+    def disarm(self) -> None:
+        """The request is done (its answer is about to be sent: never interrupt that)."""
+        self.active = False
+        with self._cond:
+            self._until = None
+
+    def _run(self) -> None:
+        with self._cond:
+            while True:
+                if self._until is None:
+                    self._cond.wait()
+                    continue
+                left = self._until - time.monotonic()
+                if left > 0:
+                    self._cond.wait(left)
+                    continue
+                self._until = None
+                self._fired = True
+                signal.pthread_kill(self._main, self.SIGNAL)
+
+    def _on_signal(self, signum: int, frame: Any) -> None:
+        if self.active and self._fired:
+            self._fired = False
+            raise TimeLimit(f"time: the code ran for more than {self.seconds:g} s without "
+                            "finishing (an endless loop?); the sandbox stopped it")
 
 
 class _Capture(io.TextIOBase):
@@ -144,16 +215,20 @@ class _Capture(io.TextIOBase):
 class Worker:
     """The state of one worker: the user's code, the scene's stepper."""
 
-    def __init__(self, out_fd: int, limits: L.Limits, filename: str):
+    def __init__(self, out_fd: int, limits: L.Limits, filename: str,
+                 deadline: Deadline | None = None):
         self.out_fd = out_fd
         self.limits = limits
         self.filename = filename
+        self.deadline = deadline
         self.code: UserCode | None = None
         self.stepper: LocalStepper | None = None
         self.output = _Capture(limits.output_chars)
 
     # --- answers -------------------------------------------------------------------
     def reply(self, message: dict[str, Any], payload: bytes = b"") -> None:
+        if self.deadline is not None:
+            self.deadline.disarm()
         message["output"] = self.output.take()
         wire.send(self.out_fd, message, payload)
 
@@ -185,9 +260,9 @@ class Worker:
     def start(self, msg: dict[str, Any]) -> None:
         try:
             self.code = load_user_code(str(msg["source"]), self.filename)
-        except BaseException as exc:  # noqa: BLE001 - SystemExit too: it is the user's
-            if isinstance(exc, KeyboardInterrupt):
-                raise
+        # SystemExit and KeyboardInterrupt too: raised by the user's code, they are its
+        # errors (no terminal can send the worker a Ctrl+C: it has a session of its own).
+        except BaseException as exc:  # noqa: BLE001
             self.fail(exc, "loading the code")
             return
         self.reply({"type": "code_loaded", **self.code.summary()})
@@ -207,8 +282,6 @@ class Worker:
                  "line": p.line, "file": p.file} for p in exc.problems]})
             return
         except BaseException as exc:  # noqa: BLE001 - the user's force failed while built
-            if isinstance(exc, KeyboardInterrupt):
-                raise
             self.fail(exc, "building the scene's forces")
             return
         self.stepper = stepper
@@ -233,8 +306,6 @@ class Worker:
                        b"".join(frames))
             return
         except BaseException as exc:  # noqa: BLE001 - the user's code failed in the step
-            if isinstance(exc, KeyboardInterrupt):
-                raise
             self.fail(exc, f"step {stepper.step_index + 1}", frames)
             return
         self.reply({"type": "frames", "frames": _sizes(frames), "step": stepper.step_index},
@@ -248,8 +319,6 @@ class Worker:
         try:
             report = check_derivatives(sim.system, sim.x, sim.v)
         except BaseException as exc:  # noqa: BLE001
-            if isinstance(exc, KeyboardInterrupt):
-                raise
             self.fail(exc, "checking derivatives")
             return
         self.reply({"type": "derivatives", **report.as_dict()})
@@ -297,19 +366,33 @@ def main(argv: list[str]) -> int:
                         seccomp=bool(msg.get("seccomp", True)))
     prefix = "/" if as_root and msg.get("chroot", True) else os.path.join(os.getcwd(), "")
     sys.addaudithook(_audit(prefix))
-    worker = Worker(out_fd, limits, filename)
+    worker = Worker(out_fd, limits, filename, Deadline(limits.call_seconds))
     sys.stdout = sys.stderr = worker.output  # type: ignore[assignment]
     if missing:
         worker.output.write("".join(f"[sandbox: {m}]\n" for m in missing))
-    worker.handle(msg)
     while True:
+        _serve(worker, msg)
         try:
             msg, _ = wire.receive(in_fd)
         except wire.WireError:
             return 0
         if msg.get("type") == "stop":
             return 0
+
+
+def _serve(worker: Worker, msg: dict[str, Any]) -> None:
+    """One request under the worker's deadline."""
+    assert worker.deadline is not None
+    worker.deadline.arm()
+    try:
         worker.handle(msg)
+    except TimeLimit as exc:
+        # Raised outside the user's code (in the worker's own handling of its failure):
+        # nothing of the answer was sent yet, since sending disarms the deadline first.
+        worker.reply({"type": "code_error", "frames": [],
+                      "problem": problem_of(exc, worker.filename, str(msg.get("type", "")))})
+    finally:
+        worker.deadline.disarm()
 
 
 if __name__ == "__main__":

@@ -177,17 +177,24 @@ def create_app(workspace: str | Path | None = None, static_dir: str | Path | Non
             out += [P.SceneSummary(name=n, title=n, source="workspace") for n in ws.names()]
         return P.ScenesResponse(scenes=out)
 
-    @app.get("/api/scenes/{name:path}", response_model=P.SceneResponse)
-    def get_scene(name: str) -> P.SceneResponse:
+    def open_scene(name: str, catalogue: Catalogue) -> P.SceneResponse:
         if name in DEMOS:
             return P.SceneResponse(name=name, scene=load_demo(name))
         if ws is None:
             raise ApiError(404, [_problem(f"no demo named '{name}'; the demos are "
                                           + ", ".join(DEMOS))])
         try:
-            return P.SceneResponse(name=name, scene=ws.load(name))
+            return P.SceneResponse(name=name, scene=ws.load(name, catalogue))
         except SceneError as exc:
             raise ApiError(422, exc.problems) from None
+
+    @app.get("/api/scenes/{name:path}", response_model=P.SceneResponse)
+    def get_scene(name: str) -> P.SceneResponse:
+        return open_scene(name, builtins)
+
+    @app.post("/api/open", response_model=P.SceneResponse)
+    def open_with_forces(body: P.OpenRequest) -> P.SceneResponse:
+        return open_scene(body.name, known(body.forces))
 
     @app.put("/api/scenes/{name:path}", response_model=P.SaveResponse)
     def put_scene(name: str, body: P.SaveRequest) -> P.SaveResponse:

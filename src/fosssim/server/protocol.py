@@ -26,7 +26,7 @@ __all__ = [
     "STEP_COUNT_MAX", "MESH_SHAPES", "MESH_SIDES", "CODE_MAX_CHARS", "CODE_SUFFIX",
     "LIMIT_KINDS",
     "Problem", "ParamInfo", "ForceType", "SandboxInfo", "InfoResponse", "CodeFilesResponse",
-    "CodeFile", "CodeMessage", "CheckDerivativesMessage", "TracebackEntry", "CodeProblem",
+    "CodeFile", "OpenRequest", "CodeMessage", "CheckDerivativesMessage", "TracebackEntry", "CodeProblem",
     "CodeLoadedMessage", "CodeErrorMessage", "OutputMessage", "DerivativeProblem",
     "DerivativesMessage", "SceneSummary", "ScenesResponse",
     "SceneResponse", "ProblemsResponse", "SaveRequest", "SaveResponse", "ParseRequest",
@@ -179,6 +179,16 @@ class ProblemsResponse(_Message):
     problems: list[Problem]
 
 
+class OpenRequest(_Message):
+    """``POST /api/open``: a workspace scene read with the user's force types known.
+
+    (``GET /api/scenes/{name}`` reads with the built-ins only.) Answered as that GET.
+    """
+
+    name: str
+    forces: list[ForceType] = Field(default_factory=list, description=_USER_FORCES)
+
+
 class SaveRequest(_Message):
     """``PUT /api/scenes/{name}``."""
 
@@ -322,12 +332,14 @@ class CodeMessage(_Message):
     type: Literal["code"]
     source: str = Field(max_length=CODE_MAX_CHARS)
     filename: str = Field("user.py", description="the name tracebacks give the module")
+    id: int = Field(0, description="echoed in the answer (code_loaded or code_error)")
 
 
 class CheckDerivativesMessage(_Message):
     """Finite-difference checks of every force's gradient and Hessians at the current state."""
 
     type: Literal["check_derivatives"]
+    id: int = Field(0, description="echoed in the answer (derivatives or code_error)")
 
 
 ClientMessage = Annotated[
@@ -403,6 +415,7 @@ class CodeLoadedMessage(_Message):
     """The user's module ran; what it added (the builder offers its forces)."""
 
     type: Literal["code_loaded"] = "code_loaded"
+    id: int = Field(0, description="the `code` message this answers")
     forces: list[ForceType] = Field(description="the force types the code defines")
     integrators: list[str] = Field(description="the integrator names the code defines")
     replaced: list[str] = Field(description="built-in names the code replaces")
@@ -413,6 +426,8 @@ class CodeErrorMessage(_Message):
     """The user's code failed or hit a limit; frames sent before it are kept."""
 
     type: Literal["code_error"] = "code_error"
+    id: int | None = Field(None, description="the `code` or `check_derivatives` message this "
+                           "answers; null for a failure while stepping or loading a scene")
     problem: CodeProblem
 
 
@@ -441,6 +456,7 @@ class DerivativesMessage(_Message):
     """The result of ``check_derivatives``."""
 
     type: Literal["derivatives"] = "derivatives"
+    id: int = Field(0, description="the `check_derivatives` message this answers")
     ok: bool
     checked: list[str] = Field(description="one line per force type: what was checked")
     problems: list[DerivativeProblem] = Field(description="the worst entries first")
@@ -455,7 +471,7 @@ ServerMessage = Annotated[
 # What the TypeScript generator writes, in this order.
 SCHEMA_MODELS: list[type[BaseModel]] = [
     Problem, ParamInfo, ForceType, SandboxInfo, InfoResponse, SceneSummary, ScenesResponse,
-    SceneResponse, ProblemsResponse, SaveRequest, SaveResponse, ParseRequest, ParseResponse,
+    SceneResponse, ProblemsResponse, OpenRequest, SaveRequest, SaveResponse, ParseRequest, ParseResponse,
     ExportRequest, CodeFilesResponse, CodeFile, MeshRequest, MeshResponse,
     LoadMessage, PlayMessage, PauseMessage, StepMessage, ResetMessage, SpeedMessage, RateMessage,
     CodeMessage, CheckDerivativesMessage,

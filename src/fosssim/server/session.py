@@ -182,24 +182,24 @@ class Session:
     async def _on_code(self, msg: P.CodeMessage) -> None:
         was_playing = self.playing
         if not msg.source.strip():
-            await self._back_to_builtins()
+            await self._back_to_builtins(msg.id)
             return
         if self._pool is None:
             await self._code_failed(CodeFailed(_problem("this server does not run users' code",
-                                                        "loading the code"), alive=False))
+                                                        "loading the code"), alive=False), msg.id)
             return
         pool = self._pool
         data = self.scene_data
         try:
             run = await self._in_worker(lambda: SandboxRun(pool(), msg.source, msg.filename))
         except CodeFailed as exc:
-            await self._code_failed(exc)
+            await self._code_failed(exc, msg.id)
             return
         await self._flush(run)
         await self._stop_activity()
         old = self.code
         self.code = run
-        await self.send(P.CodeLoadedMessage.model_validate(run.summary))
+        await self.send(P.CodeLoadedMessage.model_validate({**run.summary, "id": msg.id}))
         if old is not None and old is not self.stepper:
             old.close()
         if data is None:
@@ -210,7 +210,7 @@ class Session:
             await self.send(P.ProblemsMessage(problems=[P.Problem.of(p) for p in exc.problems]))
             return
         except CodeFailed as exc:
-            await self._code_failed(exc)
+            await self._code_failed(exc, msg.id)
             return
         finally:
             await self._flush(run)
@@ -222,10 +222,10 @@ class Session:
         if was_playing:
             await self._on_play(P.PlayMessage(type="play"))
 
-    async def _back_to_builtins(self) -> None:
+    async def _back_to_builtins(self, request: int) -> None:
         await self._stop_activity()
         old, self.code = self.code, None
-        await self.send(P.CodeLoadedMessage(forces=[], integrators=[], replaced=[],
+        await self.send(P.CodeLoadedMessage(id=request, forces=[], integrators=[], replaced=[],
                                             all_integrators=self.catalogue.integrator_names()))
         if self.scene_data is not None:
             await self._on_load(P.LoadMessage(type="load", scene=self.scene_data))
@@ -245,17 +245,21 @@ class Session:
                 assert isinstance(stepper, LocalStepper)
                 report = await self._in_worker(lambda: _local_derivatives(stepper))
         except CodeFailed as exc:
-            await self._code_failed(exc)
+            await self._code_failed(exc, msg.id)
             return
         finally:
             await self._flush_output()
-        await self.send(P.DerivativesMessage.model_validate(report))
+        await self.send(P.DerivativesMessage.model_validate({**report, "id": msg.id}))
 
-    async def _code_failed(self, exc: CodeFailed) -> None:
-        """The user's code failed (or hit a limit): its frames, then what happened."""
+    async def _code_failed(self, exc: CodeFailed, request: int | None = None) -> None:
+        """The user's code failed (or hit a limit): its frames, then what happened.
+
+        ``request``: the id of the ``code`` or ``check_derivatives`` message this answers.
+        """
         await self._send_frames(exc.frames)
         await self._flush_output()
-        await self.send(P.CodeErrorMessage(problem=P.CodeProblem.model_validate(exc.problem)))
+        await self.send(P.CodeErrorMessage(id=request,
+                                           problem=P.CodeProblem.model_validate(exc.problem)))
 
     async def _flush(self, run: SandboxRun) -> None:
         text = run.take_output()

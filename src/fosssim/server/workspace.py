@@ -13,9 +13,13 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from fosssim.io import load_scene, save_scene
 from fosssim.scene import Problem, Scene, SceneError
+
+if TYPE_CHECKING:
+    from fosssim.catalogue import Catalogue
 
 __all__ = ["Workspace", "WorkspaceError", "SCENE_SUFFIXES", "CODE_SUFFIXES"]
 
@@ -74,11 +78,11 @@ class Workspace:
             raise WorkspaceError(f"'{name}' is outside the workspace folder")
         return p
 
-    def load(self, name: str) -> Scene:
+    def load(self, name: str, catalogue: Catalogue | None = None) -> Scene:
         p = self.path(name)
         if not p.is_file():
             raise WorkspaceError(f"no scene '{name}' in the workspace", 404)
-        return load_scene(p)
+        return load_scene(p, catalogue=catalogue)
 
     def read_code(self, name: str) -> str:
         p = self.path(name, CODE_SUFFIXES)

@@ -98,8 +98,10 @@ export class SceneEditor {
     this.recheck();
   }
 
+  /** The force types fields are checked against; the scene's forces are checked again. */
   setForceTypes(types: ForceType[]): void {
     this.forceTypes = types;
+    this.recheck();
   }
 
   onChange(listener: Listener): void {

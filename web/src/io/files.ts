@@ -4,7 +4,7 @@
  * lives on the server) and gets files to download from /api/export.
  */
 
-import type { Problem, SaveRequest, Scene } from "../protocol";
+import type { ExportRequest, ForceType, ParseRequest, Problem, SaveRequest, Scene } from "../protocol";
 
 export type Format = "xml" | "json";
 
@@ -52,7 +52,7 @@ export function formatOf(filename: string): Format | null {
 }
 
 /** fetch, with a network failure said as a problem a user can act on. */
-async function serverFetch(url: string, init: RequestInit): Promise<Response> {
+export async function serverFetch(url: string, init: RequestInit): Promise<Response> {
   try {
     return await fetch(url, init);
   } catch {
@@ -60,7 +60,7 @@ async function serverFetch(url: string, init: RequestInit): Promise<Response> {
   }
 }
 
-async function problemsOf(response: Response): Promise<ProblemsError> {
+export async function problemsOf(response: Response): Promise<ProblemsError> {
   try {
     const body = (await response.json()) as { problems?: Problem[]; detail?: unknown };
     if (body.problems) return new ProblemsError(body.problems, response.status);
@@ -70,17 +70,22 @@ async function problemsOf(response: Response): Promise<ProblemsError> {
   }
 }
 
-export async function parseFile(file: File): Promise<Scene> {
+/**
+ * `forces`, in every request below: the force types of the user's code (from
+ * `code_loaded`), so that files using them are read, checked and written.
+ */
+export async function parseFile(file: File, forces: ForceType[] = []): Promise<Scene> {
   const format = formatOf(file.name);
   if (!format) throw new ProblemsError([sceneProblem(`${file.name}: expected a .xml or .json scene file`)]);
-  const text = await file.text();
-  const response = await serverFetch("api/parse", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify({ text, format, filename: file.name }) });
+  const body: ParseRequest = { text: await file.text(), format, filename: file.name, forces };
+  const response = await serverFetch("api/parse", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
   if (!response.ok) throw await problemsOf(response);
   return ((await response.json()) as { scene: Scene }).scene;
 }
 
-export async function exportText(scene: Scene, format: Format): Promise<string> {
-  const response = await serverFetch("api/export", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify({ scene, format }) });
+export async function exportText(scene: Scene, format: Format, forces: ForceType[] = []): Promise<string> {
+  const body: ExportRequest = { scene, format, forces };
+  const response = await serverFetch("api/export", { method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
   if (!response.ok) throw await problemsOf(response);
   return response.text();
 }
@@ -89,13 +94,18 @@ export async function exportText(scene: Scene, format: Format): Promise<string> 
 export const SAVE_EXISTS = 412;
 
 /** Save into the workspace as `name`; an existing file is replaced only with `overwrite`. */
-export async function saveToWorkspace(name: string, scene: Scene, format: Format, overwrite: boolean): Promise<string> {
+export async function saveToWorkspace(name: string, scene: Scene, format: Format, overwrite: boolean, forces: ForceType[] = []): Promise<string> {
   const bad = sceneNameProblem(name);
   if (bad) throw new ProblemsError([sceneProblem(bad)]);
-  const body: SaveRequest = { scene, format, overwrite };
-  const response = await serverFetch(`api/scenes/${name.split("/").map(encodeURIComponent).join("/")}`, { method: "PUT", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
+  const body: SaveRequest = { scene, format, overwrite, forces };
+  const response = await serverFetch(fileUrl("scenes", name), { method: "PUT", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
   if (!response.ok) throw await problemsOf(response);
   return ((await response.json()) as { name: string }).name;
+}
+
+/** The URL of a workspace file under `api/{root}/`, each part of its path encoded. */
+export function fileUrl(root: string, name: string): string {
+  return `api/${root}/${name.split("/").map(encodeURIComponent).join("/")}`;
 }
 
 export function download(blob: Blob, filename: string): void {
