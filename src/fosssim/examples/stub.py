@@ -1,18 +1,22 @@
-"""Your own forces and integrators, run in the simulation as you press Run (Ctrl+Enter).
+"""Your own forces and integrators. Run (Ctrl+Enter) puts them
+into the simulation at once.
 
-A force is a class registered with @fosssim.register_force. Its xml_name is the
-element scene files use; its params are the attributes each instance has (the
-builder shows them as fields). Write it one instance at a time, as the course does:
-x and v hold the positions and velocities of the instance's particles, one row
-(x, y) each; p holds its parameters, p["k"], p["edge"], ... Return
+A force is a class registered with @fosssim.register_force.
+xml_name is the element scene files use; params are the
+attributes of each instance (the builder shows them as fields).
+Write it one instance at a time, as the course does: x and v
+hold the positions and velocities of the instance's particles,
+one row (x, y) each; p holds its parameters: p["k"], p["edge"].
 
     energy(x, v, p)    the potential energy U, a number
-    gradient(x, v, p)  dU/dx, one row per particle (the force is -gradient)
-    hess_x(x, v, p)    d2U/dx2, a (2k, 2k) matrix for k particles (implicit integrators)
-    hess_v(x, v, p)    -dF/dv, the same shape (only for forces that depend on v)
+    gradient(x, v, p)  dU/dx, one row per particle (F = -dU/dx)
+    hess_x(x, v, p)    d2U/dx2, (2k, 2k) for k particles
+    hess_v(x, v, p)    -dF/dv, the same (forces that depend on v)
 
-To take the place of a built-in force, give its name: xml_name = "springforce".
-"Check derivatives" compares gradient and Hessians with finite differences.
+The Hessians are for the implicit integrators. To replace a
+built-in force, use its name: xml_name = "springforce".
+"Check derivatives" compares gradient and Hessians with finite
+differences.
 """
 
 import numpy as np
@@ -23,11 +27,11 @@ from fosssim import Param
 
 @fosssim.register_force
 class MySpring(fosssim.InstanceForce):
-    """A spring along an edge: U = k/2 (l - l0)^2, l the edge's length."""
+    """A spring along an edge: U = k/2 (l - l0)^2."""
 
-    xml_name = "myspring"  # "springforce" replaces the built-in spring in every scene
+    xml_name = "myspring"  # "springforce": replaces the built-in
     params = (
-        Param("edge", kind="edge", doc="the edge the spring acts along"),
+        Param("edge", kind="edge", doc="the spring's edge"),
         Param("k", rule="nonnegative", doc="stiffness"),
         Param("l0", rule="nonnegative", doc="rest length"),
     )
@@ -39,21 +43,23 @@ class MySpring(fosssim.InstanceForce):
     def gradient(self, x, v, p):
         d = x[1] - x[0]
         l = np.linalg.norm(d)
-        g = p["k"] * (l - p["l0"]) * d / l  # dU/dx of the second particle
+        g = p["k"] * (l - p["l0"]) * d / l  # dU/dx of particle 2
         return np.array([-g, g])
 
     def hess_x(self, x, v, p):
         d = x[1] - x[0]
         l = np.linalg.norm(d)
         n = d / l
-        B = p["k"] * (np.outer(n, n) + (l - p["l0"]) / l * (np.eye(2) - np.outer(n, n)))
+        nn = np.outer(n, n)
+        B = p["k"] * (nn + (l - p["l0"]) / l * (np.eye(2) - nn))
         return np.block([[B, -B], [-B, B]])
 
 
-@fosssim.register_integrator("my-euler")  # "explicit-euler" replaces the built-in one
+# "explicit-euler" instead would replace the built-in one
+@fosssim.register_integrator("my-euler")
 def my_euler(system, x, v, dt):
-    """One step of explicit Euler. x, v: flat arrays, particle i at [2i, 2i+1]."""
-    F = system.force(x, v)  # -dU/dx of every force; fixed particles feel none
+    """Explicit Euler. x, v: flat, particle i at [2i, 2i+1]."""
+    F = system.force(x, v)  # -dU/dx; fixed particles feel none
     x_new = x + dt * v  # positions move with the old velocity
-    v_new = v + dt * F / system.m  # velocities with the old force (masses repeated per row)
+    v_new = v + dt * F / system.m  # system.m: each mass twice
     return x_new, v_new

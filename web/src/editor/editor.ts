@@ -58,6 +58,8 @@ export class CodeEditor {
         keymap.of([indentWithTab]),
         lintGutter(),
         errorLine,
+        // The panel is narrow beside the player: long lines wrap rather than hide.
+        EditorView.lineWrapping,
         EditorView.contentAttributes.of({ "aria-label": "Python code", spellcheck: "false" }),
         EditorView.updateListener.of((u) => {
           if (u.docChanged && !this.setting) hooks.changed();
