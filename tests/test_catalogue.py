@@ -162,3 +162,30 @@ def test_describe_lists_parameters_for_forms() -> None:
     assert [p["name"] for p in d["params"]] == ["edge", "k", "l0", "b"]
     assert d["params"][0]["kind"] == "edge" and d["params"][3]["default"] == 0.0
     assert Param("k").describe()["required"] is True
+
+
+@pytest.mark.parametrize("params, says", [
+    ("(Param('type'),)", "cannot be called 'type'"),
+    ("(Param('k'), Param('k'))", "declared twice"),
+    ("(Param('k', kind='vector'),)", "kind 'vector' is not one of"),
+    ("(Param('k', rule='small'),)", "rule 'small' is not one of"),
+    ("(Param('my k'),)", "is not a name"),
+    ("(Param('k', default=float('nan')),)", "is not a finite number"),
+    ("['k']", "must be a tuple of fosssim.Param"),
+    ("(); xml_name = 'particle'", "not a force; choose another"),
+])
+def test_a_force_with_bad_declarations_is_refused_at_its_registration(params: str,
+                                                                      says: str) -> None:
+    source = ("import fosssim\nfrom fosssim import Param\n\n@fosssim.register_force\n"
+              f"class Bad(fosssim.Force):\n    xml_name = 'bad'\n    params = {params}\n")
+    with pytest.raises(ValueError, match=says) as info:
+        Catalogue().load_module(source, "bad.py")
+    # the user's line of the decorator is in the traceback
+    import traceback
+    assert any(f.filename == "bad.py" for f in traceback.extract_tb(info.tb))
+
+
+def test_described_types_with_bad_declarations_are_refused() -> None:
+    d = {"type": "w", "params": [{"name": "type", "kind": "float", "required": True}]}
+    with pytest.raises(ValueError, match="cannot be called 'type'"):
+        Catalogue.builtin().with_described([d])

@@ -93,9 +93,13 @@ class Catalogue:
         from fosssim.forces.base import Force
         if not (isinstance(cls, type) and issubclass(cls, Force)):
             raise TypeError(f"register_force takes a subclass of fosssim.Force, got {cls!r}")
-        if not isinstance(cls.xml_name, str) or not cls.xml_name:
-            raise ValueError(f"{cls.__name__} has no xml_name: set xml_name = \"...\", the "
-                             "element name scene files use")
+        from fosssim.scene import SCENE_ELEMENTS
+        problems = cls.declaration_problems()
+        if cls.xml_name in SCENE_ELEMENTS:
+            problems.append(f"xml_name {cls.xml_name!r} is the name of a scene element that is "
+                            "not a force; choose another")
+        if problems:
+            raise ValueError(f"force {cls.__name__}: " + "; ".join(problems))
         self.forces[cls.xml_name] = cls
 
     def add_integrator(self, fn: IntegratorFn, *names: str) -> None:
@@ -114,7 +118,11 @@ class Catalogue:
         out = self.copy()
         for d in descriptions:
             if d["type"] not in out.forces:
-                out.forces[d["type"]] = described_force(d)
+                cls = described_force(d)
+                problems = cls.declaration_problems()
+                if problems:
+                    raise ValueError(f"force type {d['type']!r}: " + "; ".join(problems))
+                out.forces[d["type"]] = cls
         return out
 
     # --- looking up -------------------------------------------------------------

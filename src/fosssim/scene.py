@@ -38,6 +38,7 @@ __all__ = [
     "SceneError",
     "check",
     "COLLISION_TYPES",
+    "SCENE_ELEMENTS",
     "DETECTION_TYPES",
     "DEFAULT_PARTICLE_COLOR",
     "DEFAULT_EDGE_COLOR",
@@ -49,6 +50,12 @@ DEFAULT_PARTICLE_COLOR = (0.651, 0.294, 0.0)
 DEFAULT_EDGE_COLOR = (0.0, 0.388, 0.388)
 DEFAULT_HALFPLANE_COLOR = (0.0, 0.0, 0.0)
 DEFAULT_BACKGROUND_COLOR = (1.0, 1.0, 1.0)
+
+# Elements of a scene file that are not forces: a force type cannot take one of these names.
+SCENE_ELEMENTS = frozenset({
+    "scene", "particle", "edge", "halfplane", "integrator", "duration", "maxsimfreq",
+    "description", "viewport", "backgroundcolor", "collision", "collisiondetection", "simtype",
+    "particlecolor", "edgecolor", "halfplanecolor", "particlepath", "scenetag"})
 
 COLLISION_TYPES = ("none", "simple", "continuous-time", "hybrid", "penalty")
 DETECTION_TYPES = ("allpairs", "contest")

@@ -76,6 +76,9 @@ class Param:
         }
 
 
+_KINDS: tuple[str, ...] = ("float", "int", "particle", "edge", "bool")
+_RULES: tuple[str, ...] = ("any", "positive", "nonnegative", "below_one")
+
 _RULE_TEXT = {
     "positive": "must be > 0",
     "nonnegative": "must be >= 0",
@@ -212,6 +215,40 @@ class Force:
                                 "expected different particles")]
             seen[value] = name
         return []
+
+    @classmethod
+    def declaration_problems(cls) -> list[str]:
+        """What is wrong with the class's declarations (xml_name, params), in words."""
+        out: list[str] = []
+        name = cls.xml_name
+        if not isinstance(name, str) or not name:
+            return [f"{cls.__name__} has no xml_name: set xml_name = \"...\", the element name "
+                    "scene files use"]
+        if not all(c.isalnum() or c in "-_." for c in name) or not name[0].isalpha():
+            out.append(f"xml_name {name!r} is not an element name: use letters, digits, '-', '_'")
+        if not isinstance(cls.params, tuple) or not all(isinstance(p, Param) for p in cls.params):
+            return out + [f"{cls.__name__}.params must be a tuple of fosssim.Param(...), got "
+                          f"{cls.params!r}"]
+        seen: set[str] = set()
+        for p in cls.params:
+            if not isinstance(p.name, str) or not p.name.isidentifier():
+                out.append(f"parameter {p.name!r} is not a name: use letters, digits and '_'")
+            elif p.name == "type":
+                out.append("a parameter cannot be called 'type': scenes use it for the force's name")
+            elif p.name in seen:
+                out.append(f"parameter {p.name!r} is declared twice")
+            seen.add(str(p.name))
+            if p.kind not in _KINDS:
+                out.append(f"parameter {p.name!r}: kind {p.kind!r} is not one of "
+                           + ", ".join(_KINDS))
+            if p.rule not in _RULES:
+                out.append(f"parameter {p.name!r}: rule {p.rule!r} is not one of "
+                           + ", ".join(_RULES))
+            d = p.default
+            if not (d is None or callable(d) or (isinstance(d, (int, float))
+                                                 and math.isfinite(float(d)))):
+                out.append(f"parameter {p.name!r}: default {d!r} is not a finite number")
+        return out
 
     @classmethod
     def describe(cls) -> dict[str, Any]:

@@ -300,10 +300,11 @@ class WorkerProcess:
                                "finishing (an endless loop?); the sandbox stopped it", "time"))
             raise WorkerGone(self.why_gone()) from None
         except wire.WireError as exc:
-            try:  # a closed pipe is a worker that is ending: learn how it ended
-                self.proc.wait(timeout=5)
-            except subprocess.TimeoutExpired:
-                pass
+            if isinstance(exc, wire.WireClosed):
+                try:  # a closed pipe is a worker that is ending: learn how it ended
+                    self.proc.wait(timeout=5)
+                except subprocess.TimeoutExpired:
+                    pass
             if self.proc.poll() is None and self.killed_for is None:
                 self.kill(_problem(f"crash: the worker sent something that is not an "
                                    f"answer ({exc})", "crash"))

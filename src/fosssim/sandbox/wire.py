@@ -16,7 +16,7 @@ import struct
 import time
 from typing import Any
 
-__all__ = ["send", "receive", "WireError", "WireTimeout", "MAX_JSON", "MAX_BINARY"]
+__all__ = ["send", "receive", "WireError", "WireClosed", "WireTimeout", "MAX_JSON", "MAX_BINARY"]
 
 _HEADER = struct.Struct("<II")
 MAX_JSON = 64 << 20
@@ -25,6 +25,10 @@ MAX_BINARY = 1 << 30
 
 class WireError(Exception):
     """The other side closed the pipe, or sent something that is not a message."""
+
+
+class WireClosed(WireError):
+    """The other side closed the pipe (a worker that is ending, mostly)."""
 
 
 class WireTimeout(WireError):
@@ -51,7 +55,7 @@ def send(fd: int, message: dict[str, Any], payload: bytes = b"",
         except BlockingIOError:
             continue
         except BrokenPipeError:
-            raise WireError("the other side closed the pipe") from None
+            raise WireClosed("the other side closed the pipe") from None
         data = data[n:]
     return len(body)
 
@@ -66,7 +70,7 @@ def _read_exactly(fd: int, size: int, deadline: float | None) -> bytes:
                 raise WireTimeout("no answer before the deadline")
         chunk = os.read(fd, min(left, 1 << 20))
         if not chunk:
-            raise WireError("the other side closed the pipe")
+            raise WireClosed("the other side closed the pipe")
         parts.append(chunk)
         left -= len(chunk)
     return b"".join(parts)

@@ -133,7 +133,10 @@ def create_app(workspace: str | Path | None = None, static_dir: str | Path | Non
     def known(forces: list[P.ForceType]) -> Catalogue:
         if not forces:
             return builtins
-        return builtins.with_described([f.model_dump() for f in forces])
+        try:
+            return builtins.with_described([f.model_dump() for f in forces])
+        except ValueError as exc:
+            raise ApiError(422, [_problem(f"request forces: {exc}")]) from None
 
     @app.exception_handler(ApiError)
     async def _api_error(request: Request, exc: ApiError) -> JSONResponse:
