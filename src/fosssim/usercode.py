@@ -220,7 +220,11 @@ def problem_of(exc: BaseException, filename: str, during: str,
     message = "".join(traceback.format_exception_only(type(exc), exc)).strip()
     if len(message) > _MESSAGE_CHARS:
         message = message[:_MESSAGE_CHARS] + " [...]"
-    line = entries[-1]["line"] if entries else _contract_line(exc, is_user)
+    # A broken contract is the plug-in's, found after it returned: its definition is the
+    # place to look, not the line that called it (an integrator's system.force, say).
+    line = _contract_line(exc, is_user)
+    if line is None and entries:
+        line = entries[-1]["line"]
     if isinstance(exc, MemoryError):
         return {"message": "memory: the code asked for more memory than the sandbox allows"
                 + (f" ({message})" if str(exc) else ""), "line": line, "column": None,
