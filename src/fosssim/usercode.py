@@ -38,6 +38,9 @@ def stub() -> str:
     return STUB_PATH.read_text(encoding="utf-8")
 
 
+_BASE_DESCRIBE = Force.__dict__["describe"].__func__
+
+
 class UserCodeError(Exception):
     """A plug-in broke its contract (a shape, a NaN); the message names it and what was expected.
 
@@ -68,7 +71,9 @@ class UserCode:
 
     def summary(self) -> dict[str, Any]:
         return {
-            "forces": [self.catalogue.forces[n].describe() for n in self.forces],
+            # Force's own describe(), from the declarations checked at registration: a class
+            # may override describe() with anything.
+            "forces": [_BASE_DESCRIBE(self.catalogue.forces[n]) for n in self.forces],
             "integrators": self.integrators,
             "replaced": self.replaced,
             "all_integrators": self.catalogue.integrator_names(),

@@ -255,12 +255,17 @@ class Force:
         """A JSON-able description of the force type, for the scene builder's forms."""
         return {
             "type": cls.xml_name,
-            "description": cls.description or (cls.__doc__ or "").strip().split("\n")[0],
+            "description": _text(cls.description) or _text(cls.__doc__).strip().split("\n")[0],
             "params": [p.describe() for p in cls.params],
-            "has_energy": cls.has_energy,
-            "has_hess_x": cls.has_hess_x,
-            "has_hess_v": cls.has_hess_v,
+            "has_energy": bool(cls.has_energy),
+            "has_hess_x": bool(cls.has_hess_x),
+            "has_hess_v": bool(cls.has_hess_v),
         }
+
+
+def _text(s: object) -> str:
+    """A declared text (users' classes may put anything there)."""
+    return s if isinstance(s, str) else ""
 
 
 def pair_geometry(x: FloatArray, i: IntArray, j: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:

@@ -83,13 +83,22 @@ class SandboxRun:
                                   "limits": pool.limits.to_dict(), "chroot": chroot,
                                   "seccomp": pool.caps.seccomp}, "loading the code", frames=0)
             self._expect(reply, "code_loaded")
+            self.summary: dict[str, Any] = self._summary(reply)
         except BaseException:
             # Nobody holds a run that failed to start: its worker would live on, unreachable,
             # until the pool closes (one more per syntax error sent).
             self.close()
             raise
-        self.summary: dict[str, Any] = {k: reply[k] for k in
-                                        ("forces", "integrators", "replaced", "all_integrators")}
+
+    def _summary(self, reply: dict[str, Any]) -> dict[str, Any]:
+        """What the code defines, checked against the message the page will be sent."""
+        fields = ("forces", "integrators", "replaced", "all_integrators")
+        try:
+            return P.CodeLoadedMessage.model_validate(
+                {k: reply.get(k) for k in fields}).model_dump(include=set(fields))
+        except ValueError:
+            self._broken("a 'code_loaded' whose fields are not what the page reads")
+            raise  # not reached: _broken raises
 
     # --- talking to the worker ---------------------------------------------------------
     def _ask(self, message: dict[str, Any], during: str,

@@ -230,7 +230,13 @@ class Worker:
         if self.deadline is not None:
             self.deadline.disarm()
         message["output"] = self.output.take()
-        wire.send(self.out_fd, message, payload)
+        try:
+            wire.send(self.out_fd, message, payload)
+        except (TypeError, ValueError) as exc:  # something of the user's is not JSON
+            problem = problem_of(exc, self.filename, "answering")
+            problem["message"] = f"the code's results cannot be sent to the page: {exc}"
+            wire.send(self.out_fd, {"type": "code_error", "problem": problem, "frames": [],
+                                    "output": message["output"]})
 
     def fail(self, exc: BaseException, during: str, frames: list[bytes] | None = None) -> None:
         problem = problem_of(exc, self.filename, during)
@@ -260,12 +266,13 @@ class Worker:
     def start(self, msg: dict[str, Any]) -> None:
         try:
             self.code = load_user_code(str(msg["source"]), self.filename)
+            summary = self.code.summary()
         # SystemExit and KeyboardInterrupt too: raised by the user's code, they are its
         # errors (no terminal can send the worker a Ctrl+C: it has a session of its own).
         except BaseException as exc:  # noqa: BLE001
             self.fail(exc, "loading the code")
             return
-        self.reply({"type": "code_loaded", **self.code.summary()})
+        self.reply({"type": "code_loaded", **summary})
 
     def load_scene(self, msg: dict[str, Any]) -> None:
         assert self.code is not None
