@@ -27,6 +27,7 @@ from typing import Any
 import uvicorn
 from websockets.sync.client import ClientConnection, connect
 
+from fosssim import examples
 from fosssim.demos import load_demo
 from fosssim.io.json import scene_to_dict
 from fosssim.sandbox import Limits, describe
@@ -34,27 +35,8 @@ from fosssim.server import protocol as P
 from fosssim.server.app import create_app
 
 GOAL_MS = 200.0
-CODE = '''
-import numpy as np
-import fosssim
-from fosssim import Param
-
-
-@fosssim.register_force
-class Spring(fosssim.InstanceForce):
-    xml_name = "springforce"
-    params = (Param("edge", kind="edge"), Param("k", rule="nonnegative"),
-              Param("l0", rule="nonnegative"), Param("b", default=0.0, rule="nonnegative"))
-
-    def energy(self, x, v, p):
-        return 0.5 * p["k"] * (np.linalg.norm(x[1] - x[0]) - p["l0"]) ** 2
-
-    def gradient(self, x, v, p):
-        d = x[1] - x[0]
-        l = np.linalg.norm(d)
-        g = p["k"] * (l - p["l0"]) * d / l
-        return np.array([-g, g])
-'''
+# The whole spring of the course, one instance at a time (the README's worked example).
+CODE = examples.source("spring.py")
 
 
 class Server:

@@ -9,10 +9,10 @@ import pytest
 
 from fosssim.cli import main
 from fosssim.demos import load_demo
+from fosssim.examples import FOLDER as EXAMPLES
 from fosssim.io import save_scene
 from fosssim.io.trajectory import read_bin, read_npz
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "src" / "fosssim" / "examples"
 MODES = [pytest.param([], id="sandboxed"), pytest.param(["--no-sandbox"], id="in-process")]
 
 

@@ -9,17 +9,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fosssim import examples
 from fosssim.derivatives import check_derivatives
 from fosssim.scene import Edge, ForceSpec, Integrator, Particle, Scene
 from fosssim.simulation import Simulation
 from fosssim.usercode import load_user_code, stub
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "src" / "fosssim" / "examples"
 README = Path(__file__).resolve().parents[2] / "README.md"
 
 
 def example(name: str):  # type: ignore[no-untyped-def]
-    return load_user_code((EXAMPLES / name).read_text(encoding="utf-8"), name)
+    return load_user_code(examples.source(name), name)
 
 
 def two_particles(forces: list[ForceSpec], integrator: str = "explicit-euler",

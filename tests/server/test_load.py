@@ -26,6 +26,7 @@ from typing import Any
 
 import pytest
 
+from fosssim import examples
 from fosssim.demos import load_demo
 from fosssim.io.json import scene_to_dict
 from fosssim.sandbox import worker_pids
@@ -38,29 +39,8 @@ SESSIONS = 20
 RUN_SECONDS = 10.0
 SPARES = 2
 
-CODE = '''
-import numpy as np
-import fosssim
-from fosssim import Param
-
-
-@fosssim.register_force
-class Spring(fosssim.InstanceForce):
-    """The spring, written one instance at a time."""
-
-    xml_name = "springforce"
-    params = (Param("edge", kind="edge"), Param("k", rule="nonnegative"),
-              Param("l0", rule="nonnegative"), Param("b", default=0.0, rule="nonnegative"))
-
-    def energy(self, x, v, p):
-        return 0.5 * p["k"] * (np.linalg.norm(x[1] - x[0]) - p["l0"]) ** 2
-
-    def gradient(self, x, v, p):
-        d = x[1] - x[0]
-        l = np.linalg.norm(d)
-        g = p["k"] * (l - p["l0"]) * d / l
-        return np.array([-g, g])
-'''
+# The whole spring of the course, one instance at a time (the README's worked example).
+CODE = examples.source("spring.py")
 
 
 def free_port() -> int:
