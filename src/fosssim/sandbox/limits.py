@@ -5,7 +5,8 @@ Layers, outermost first (each where the machine allows it; :mod:`.probe` finds o
 1. bubblewrap starts the worker in new namespaces: no network (its own empty
    network namespace), its own process ids (it cannot see or signal the
    server), and a file system that holds only the Python installation and the
-   fosssim package (read-only) and its own temporary folder (``/tmp``).
+   fosssim package (read-only) and its own temporary folder (``/tmp``, or
+   ``/sandbox`` where Python or fosssim are installed under ``/tmp``).
 2. When the server runs as root, the worker, once it has imported what it
    needs, makes its temporary folder its root (``chroot``) and becomes the
    unprivileged ``nobody`` user: nothing else of the machine is left to read.

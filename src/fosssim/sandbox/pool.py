@@ -62,7 +62,7 @@ def _mib(n: int) -> str:
 
 
 def _env() -> dict[str, str]:
-    env = {"PATH": "/usr/bin:/bin", "HOME": "/tmp", "LANG": "C.UTF-8",
+    env = {"PATH": "/usr/bin:/bin", "LANG": "C.UTF-8",
            "PYTHONDONTWRITEBYTECODE": "1", "PYTHONNOUSERSITE": "1",
            "PYTHONUNBUFFERED": "1"}
     # Kept: which OpenBLAS kernel is safe on this processor, and where a test put fosssim.
@@ -208,7 +208,11 @@ def _bwrap_argv(caps: Capabilities, tmpdir: str) -> list[str]:
             argv += [kind, os.readlink(p), p]
         else:
             argv += [kind, p, p]
-    argv += ["--bind", tmpdir, "/tmp", "--proc", "/proc", "--dev", "/dev", "--chdir", "/tmp"]
+    # The worker's folder appears as /tmp, unless Python or fosssim live under /tmp (a
+    # virtual environment or a checkout there): mounted over them, it would hide them.
+    inside = next(d for d in ("/tmp", "/sandbox", "/sandbox-" + os.urandom(4).hex())
+                  if not any(r == d or r.startswith(d + "/") for r in ro))
+    argv += ["--bind", tmpdir, inside, "--proc", "/proc", "--dev", "/dev", "--chdir", inside]
     return argv
 
 

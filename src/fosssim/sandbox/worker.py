@@ -24,6 +24,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
 
 import io  # noqa: E402
+import tempfile  # noqa: E402
 import json  # noqa: E402
 import signal  # noqa: E402
 import struct  # noqa: E402
@@ -372,6 +373,9 @@ def main(argv: list[str]) -> int:
     missing = L.confine(limits, tmpdir, as_root=as_root and bool(msg.get("chroot", True)),
                         seccomp=bool(msg.get("seccomp", True)))
     prefix = "/" if as_root and msg.get("chroot", True) else os.path.join(os.getcwd(), "")
+    # The code's temporary files go to its own folder, wherever it is mounted.
+    os.environ["TMPDIR"] = os.environ["HOME"] = os.getcwd()
+    tempfile.tempdir = None
     sys.addaudithook(_audit(prefix))
     worker = Worker(out_fd, limits, filename, Deadline(limits.call_seconds))
     sys.stdout = sys.stderr = worker.output  # type: ignore[assignment]
