@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -81,6 +82,12 @@ class CustomBuildHook(BuildHookInterface):
     def initialize(self, version: str, build_data: dict[str, Any]) -> None:
         if os.environ.get("FOSSSIM_SKIP_WEB_BUILD") == "1":
             return
-        static = build_web(Path(self.root))
+        try:
+            static = build_web(Path(self.root))
+        except WebBuildError as exc:
+            # Said first and alone: a traceback from the build backend would bury it under
+            # pip's own report.
+            print(f"\nfosssim build: error: {exc}\n", file=sys.stderr, flush=True)
+            raise SystemExit(1) from None
         if self.target_name == "wheel" and version != "editable":
             build_data["force_include"][str(static)] = "fosssim/server/static"

@@ -13,7 +13,8 @@ export default defineConfig({
     chunkSizeWarningLimit: 600,
     // The code editor (CodeMirror and its Python grammar) is a chunk of its own: it changes
     // less often than the page, so browsers keep it cached across versions.
-    rolldownOptions: { output: { codeSplitting: { groups: [{ name: "codemirror", test: /node_modules[\\/](@codemirror|@lezer|codemirror|crelt|style-mod|w3c-keyname|@marijn)/ }] } } },
+    // Two pages: the particle workspace and the stable-fluids page.
+    rolldownOptions: { input: { main: "index.html", fluids: "fluids.html" }, output: { codeSplitting: { groups: [{ name: "codemirror", test: /node_modules[\\/](@codemirror|@lezer|codemirror|crelt|style-mod|w3c-keyname|@marijn)/ }] } } },
   },
   server: {
     proxy: {

@@ -9,6 +9,7 @@ k+1. Residuals are per-step local errors, not drift: per particle |dx_i|_2 and
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -49,6 +50,7 @@ class GradeReport:
     @property
     def passed(self) -> bool:
         t = self.tolerances
+        # NaN compares false: a NaN residual fails each of these.
         return (self.accumulated_position < t.accumulated_position
                 and self.accumulated_velocity < t.accumulated_velocity
                 and self.maximum_position < t.maximum_position
@@ -60,7 +62,7 @@ class GradeReport:
         t = self.tolerances
 
         def row(name: str, value: float, tol: float) -> str:
-            mark = "ok  " if value < tol else "FAIL"
+            mark = "ok  " if math.isfinite(value) and value < tol else "FAIL"
             return f"  {mark} {name:<22} {value:.6e}  (must be < {tol:.0e})"
 
         lines = [
@@ -102,9 +104,26 @@ def _impulses_differ(mine: list[Impulse], theirs: list[Impulse], compare_normals
     return ""
 
 
+def _worst(a: float, b: float) -> float:
+    """The larger residual, where NaN is the worst of all (``max`` would drop it)."""
+    if math.isnan(a) or math.isnan(b):
+        return math.nan
+    return max(a, b)
+
+
 def grade(sim: Simulation, submission: Trajectory, tolerances: Tolerances = TOLERANCES,
           progress: Callable[[int], None] | None = None) -> GradeReport:
-    """Grade ``submission`` (frames 0..F-1) against ``sim``'s reference step."""
+    """Grade ``submission`` (frames 0..F-1) against ``sim``'s reference step.
+
+    A NaN or infinite residual (a submitted state that is not finite, or a reference step
+    from it that blows up) is a failure, reported as such; numpy's warnings about it are not.
+    """
+    with np.errstate(all="ignore"):
+        return _grade(sim, submission, tolerances, progress)
+
+
+def _grade(sim: Simulation, submission: Trajectory, tolerances: Tolerances,
+           progress: Callable[[int], None] | None) -> GradeReport:
     n = sim.system.n
     frames = submission.num_frames
     expected = sim.num_steps + 1
@@ -131,8 +150,8 @@ def grade(sim: Simulation, submission: Trajectory, tolerances: Tolerances = TOLE
         mv = float(dv.max()) if n else 0.0
         report.accumulated_position += sx
         report.accumulated_velocity += sv
-        report.maximum_position = max(report.maximum_position, mx)
-        report.maximum_velocity = max(report.maximum_velocity, mv)
+        report.maximum_position = _worst(report.maximum_position, mx)
+        report.maximum_velocity = _worst(report.maximum_velocity, mv)
         reason = ""
         if not (mx < tol.maximum_position) or not np.isfinite(mx):
             reason = f"a position is off by {mx:.3e}"

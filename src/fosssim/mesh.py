@@ -18,7 +18,9 @@ particle indices, or a function of the positions (N, 2) returning a mask (N,).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+import threading
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Literal, Union
 
@@ -29,7 +31,8 @@ from scipy.spatial import Delaunay
 from fosssim.scene import (Edge, ForceSpec, Integrator, Particle, Problem, Scene, SceneError,
                            Viewport, validate)
 
-__all__ = ["Material", "Setup", "rectangle", "disc", "polygon", "rod", "SIDES"]
+__all__ = ["Material", "Setup", "rectangle", "disc", "polygon", "rod", "SIDES",
+           "MAX_PARTICLES", "MAX_VERTICES", "Cancelled", "cancel_when"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -40,6 +43,53 @@ SIDES = ("left", "right", "top", "bottom")
 # Triangles with less than this fraction of the mean triangle area are slivers
 # of the triangulation (e.g. along a straight boundary) and are dropped.
 SLIVER = 1e-9
+# The largest body made unless the caller asks for more (``max_particles``): about 0.5 GB
+# and 10 s of work at its peak (a 200 x 200-cell sheet has 40,401 particles). Every size is
+# estimated before anything is allocated, so a request for a billion particles is refused
+# at once instead of exhausting the machine.
+MAX_PARTICLES = 50_000
+# Polygons are checked for crossing edges pair by pair: O(K^2) memory in the corners.
+MAX_VERTICES = 1_000
+# Points tested against a polygon per block: bounds the (points x edges) arrays.
+_BLOCK = 1 << 20
+
+
+class Cancelled(Exception):
+    """The meshing was stopped from another thread (its client went away)."""
+
+
+_cancel = threading.local()
+
+
+@contextmanager
+def cancel_when(event: threading.Event) -> Iterator[None]:
+    """Meshing in this thread raises :class:`Cancelled` soon after ``event`` is set."""
+    previous = getattr(_cancel, "event", None)
+    _cancel.event = event
+    try:
+        yield
+    finally:
+        _cancel.event = previous
+
+
+def _checkpoint() -> None:
+    event = getattr(_cancel, "event", None)
+    if event is not None and event.is_set():
+        raise Cancelled("meshing cancelled")
+
+
+def _whole(value: float) -> bool:
+    """Whether ``value`` is a whole number >= 1 (inf and NaN are not)."""
+    return isinstance(value, (int, float)) and math.isfinite(value) and value >= 1 \
+        and int(value) == value
+
+
+def _check_size(attribute: str, count: float, max_particles: int | None) -> None:
+    """Refuse, before any work, a body that would have more than the limit of particles."""
+    limit = MAX_PARTICLES if max_particles is None else max_particles
+    if not count <= limit:  # also NaN and inf
+        shown = f"{count:,.0f}" if math.isfinite(count) else "infinitely many"
+        raise _problem(attribute, f"would make {shown} particles; the limit is {limit:,}")
 
 
 @dataclass(frozen=True)
@@ -72,13 +122,18 @@ def _problem(attribute: str, message: str) -> SceneError:
 def rectangle(size: tuple[float, float] = (2.0, 1.0), cells: tuple[int, int] = (20, 10), *,
               center: tuple[float, float] = (0.0, 0.0), material: Material = Material(),
               setup: Setup = Setup(), fixed: Fixed = "left", edges: EdgeMode = "boundary",
-              description: str | None = None) -> Scene:
-    """A ``size`` = (width, height) rectangle of ``cells`` = (nx, ny) cells, 2 nx ny triangles."""
+              description: str | None = None, max_particles: int | None = None) -> Scene:
+    """A ``size`` = (width, height) rectangle of ``cells`` = (nx, ny) cells, 2 nx ny triangles.
+
+    Every shape refuses a body of more than ``max_particles`` (default
+    :data:`MAX_PARTICLES`) particles before it starts.
+    """
     (w, h), (nx, ny) = size, cells
     if not (w > 0 and h > 0 and math.isfinite(w) and math.isfinite(h)):
         raise _problem("size", f"width and height must be positive numbers, got {w} x {h}")
-    if not (int(nx) == nx >= 1 and int(ny) == ny >= 1):
+    if not (_whole(nx) and _whole(ny)):
         raise _problem("cells", f"cell counts must be whole numbers >= 1, got {nx} x {ny}")
+    _check_size("cells", (int(nx) + 1) * (int(ny) + 1), max_particles)
     xs = center[0] + np.linspace(-w / 2, w / 2, int(nx) + 1)
     ys = center[1] + np.linspace(-h / 2, h / 2, int(ny) + 1)
     X, Y = np.meshgrid(xs, ys)
@@ -91,12 +146,14 @@ def rectangle(size: tuple[float, float] = (2.0, 1.0), cells: tuple[int, int] = (
 
 def disc(radius: float = 1.0, rings: int = 8, *, center: tuple[float, float] = (0.0, 0.0),
          material: Material = Material(), setup: Setup = Setup(), fixed: Fixed = None,
-         edges: EdgeMode = "boundary", description: str | None = None) -> Scene:
+         edges: EdgeMode = "boundary", description: str | None = None,
+         max_particles: int | None = None) -> Scene:
     """A disc: a centre particle and ``rings`` concentric rings, ring k with 6k particles."""
     if not (radius > 0 and math.isfinite(radius)):
         raise _problem("radius", f"the radius must be a positive number, got {radius}")
-    if not int(rings) == rings >= 1:
+    if not _whole(rings):
         raise _problem("rings", f"the number of rings must be a whole number >= 1, got {rings}")
+    _check_size("rings", 1 + 3 * int(rings) * (int(rings) + 1), max_particles)
     parts = [np.zeros((1, 2))]
     for k in range(1, int(rings) + 1):
         a = (np.arange(6 * k) + 0.5 * (k % 2)) * (2 * math.pi / (6 * k))
@@ -110,7 +167,8 @@ def disc(radius: float = 1.0, rings: int = 8, *, center: tuple[float, float] = (
 
 def polygon(points: Sequence[tuple[float, float]], spacing: float, *,
             material: Material = Material(), setup: Setup = Setup(), fixed: Fixed = None,
-            edges: EdgeMode = "boundary", description: str | None = None) -> Scene:
+            edges: EdgeMode = "boundary", description: str | None = None,
+            max_particles: int | None = None) -> Scene:
     """The inside of a simple polygon (vertices in order, either direction), meshed at ``spacing``.
 
     The boundary is sampled at ``spacing`` and the inside filled with a triangular
@@ -122,12 +180,18 @@ def polygon(points: Sequence[tuple[float, float]], spacing: float, *,
         raise _problem("points", "a polygon needs at least 3 (x, y) vertices of finite numbers")
     if not (spacing > 0 and math.isfinite(spacing)):
         raise _problem("spacing", f"the spacing must be a positive number, got {spacing}")
-    _check_simple(P)
-    boundary = _sample_boundary(P, spacing)
+    if len(P) > MAX_VERTICES:
+        raise _problem("points", f"a polygon has at most {MAX_VERTICES:,} corners, got {len(P):,}")
     lo, hi = P.min(axis=0), P.max(axis=0)
     row = spacing * math.sqrt(3) / 2
-    nrows = int((hi[1] - lo[1]) / row) + 1
-    ncols = int((hi[0] - lo[0]) / spacing) + 2
+    with np.errstate(over="ignore"):
+        rows, cols = float(hi[1] - lo[1]) / row, float(hi[0] - lo[0]) / spacing
+        sides = float(np.sum(np.linalg.norm(np.diff(np.vstack([P, P[:1]]), axis=0), axis=1)))
+    # The lattice covers the bounding box: that many points are made before the inside is kept.
+    _check_size("spacing", (rows + 2) * (cols + 3) + sides / spacing + len(P), max_particles)
+    _check_simple(P)
+    boundary = _sample_boundary(P, spacing)
+    nrows, ncols = int(rows) + 1, int(cols) + 2
     j, i = np.meshgrid(np.arange(nrows + 1), np.arange(ncols + 1), indexing="ij")
     lattice = np.column_stack([(lo[0] + (i + 0.5 * (j % 2)) * spacing).ravel(),
                                (lo[1] + j * row).ravel()])
@@ -173,15 +237,23 @@ def _sheet(points: FloatArray, tris: IntArray, material: Material, setup: Setup,
     pinned = _fixed_mask(points, fixed)
     radius = 0.15 * spacing
     particles = [Particle(m=float(m), px=float(x), py=float(y), fixed=bool(f), radius=radius)
-                 for (x, y), m, f in zip(points.tolist(), mass, pinned)]
+                 for (x, y), m, f in _polled(zip(points.tolist(), mass, pinned))]
     forces = [ForceSpec(type="elasticbodycstforce", i1=int(a), i2=int(b), i3=int(c),
                         youngsmodulus=material.youngsmodulus,
                         poissonratio=material.poissonratio,
                         xb1x=points[a, 0], xb1y=points[a, 1], xb2x=points[b, 0],
                         xb2y=points[b, 1], xb3x=points[c, 0], xb3y=points[c, 1])
-              for a, b, c in tris.tolist()]
+              for a, b, c in _polled(tris.tolist())]
     return _scene(points, particles, forces, _mesh_edges(tris, edges, 0.05 * spacing),
                   setup, description)
+
+
+def _polled(items: Iterator | Sequence, every: int = 2048) -> Iterator:  # type: ignore[type-arg]
+    """The items, with a cancellation checkpoint every ``every`` of them."""
+    for k, item in enumerate(items):
+        if k % every == 0:
+            _checkpoint()
+        yield item
 
 
 def _mesh_edges(tris: IntArray, mode: EdgeMode, radius: float) -> list[Edge]:
@@ -214,7 +286,7 @@ def _check_material(material: Material) -> None:
 def rod(points: Sequence[tuple[float, float]], *, stretch: float = 100.0, bend: float = 1.0,
         density: float = 1.0, segments: int | None = None, straight: bool = False,
         setup: Setup = Setup(), fixed: Fixed = None, radius: float | None = None,
-        description: str | None = None) -> Scene:
+        description: str | None = None, max_particles: int | None = None) -> Scene:
     """A rod along the polyline ``points``.
 
     ``stretch`` is the springs' alpha (W = alpha/(2 l0) (l - l0)^2), ``bend`` the
@@ -223,6 +295,9 @@ def rod(points: Sequence[tuple[float, float]], *, stretch: float = 100.0, bend: 
     rest shape is the given one (rest angles from the polyline) unless
     ``straight`` (rest angles 0).
     """
+    if segments is not None and _whole(segments):
+        _check_size("segments", int(segments) + 1, max_particles)
+    _check_size("points", len(points), max_particles)
     P = np.asarray(points, dtype=np.float64)
     if P.ndim != 2 or P.shape[1] != 2 or len(P) < 2 or not np.all(np.isfinite(P)):
         raise _problem("points", "a rod needs at least 2 (x, y) points of finite numbers")
@@ -232,7 +307,7 @@ def rod(points: Sequence[tuple[float, float]], *, stretch: float = 100.0, bend: 
         raise _problem("points", f"points {k} and {k + 1} are the same; a rod's segments need "
                        "a length")
     if segments is not None:
-        if not int(segments) == segments >= 1:
+        if not _whole(segments):
             raise _problem("segments", f"must be a whole number >= 1, got {segments}")
         P = _resample(P, int(segments))
     for name, value in (("stretch", stretch), ("bend", bend)):
@@ -248,14 +323,14 @@ def rod(points: Sequence[tuple[float, float]], *, stretch: float = 100.0, bend: 
     pinned = _fixed_mask(P, fixed)
     r = 0.2 * float(length.min()) if radius is None else radius
     particles = [Particle(m=float(m), px=float(x), py=float(y), fixed=bool(f), radius=r)
-                 for (x, y), m, f in zip(P.tolist(), mass, pinned)]
+                 for (x, y), m, f in _polled(zip(P.tolist(), mass, pinned))]
     forces = [ForceSpec(type="elasticbodyspringforce", i1=k, i2=k + 1, alpha=stretch,
-                        l0=float(length[k])) for k in range(len(d))]
+                        l0=float(length[k])) for k in _polled(range(len(d)))]
     cross = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
     dot = np.einsum("ki,ki->k", d[:-1], d[1:])
     theta0 = np.zeros(len(cross)) if straight else np.arctan2(cross, dot)
     forces += [ForceSpec(type="elasticbodybendingforce", i1=k, i2=k + 1, i3=k + 2, alpha=bend,
-                         theta0=float(theta0[k])) for k in range(len(cross))]
+                         theta0=float(theta0[k])) for k in _polled(range(len(cross)))]
     edges = [Edge(i=k, j=k + 1, radius=0.5 * r) for k in range(len(d))]
     text = description or (f"An elastic rod of {len(d)} segments (stretch {stretch:g}, "
                            f"bend {bend:g}).")
@@ -322,8 +397,23 @@ def _scene(points: FloatArray, particles: list[Particle], forces: list[ForceSpec
     return validate(scene)
 
 
+def _blocks(q: FloatArray, P: FloatArray,
+            f: Callable[[FloatArray, FloatArray], NDArray]) -> NDArray:  # type: ignore[type-arg]
+    """``f`` over blocks of ``q``: its (block x K) temporaries stay within about _BLOCK entries."""
+    size = max(1, _BLOCK // max(len(P), 1))
+    parts = []
+    for start in range(0, len(q), size):
+        _checkpoint()
+        parts.append(f(q[start:start + size], P))
+    return np.concatenate(parts) if parts else f(q, P)
+
+
 def _inside(q: FloatArray, P: FloatArray) -> NDArray[np.bool_]:
     """Points ``q`` (M, 2) strictly inside polygon ``P`` (K, 2) by the even-odd rule."""
+    return _blocks(q, P, _inside_block)
+
+
+def _inside_block(q: FloatArray, P: FloatArray) -> NDArray[np.bool_]:
     a, b = P, np.roll(P, -1, axis=0)
     qx, qy = q[:, 0:1], q[:, 1:2]
     straddles = (a[:, 1] > qy) != (b[:, 1] > qy)
@@ -334,6 +424,10 @@ def _inside(q: FloatArray, P: FloatArray) -> NDArray[np.bool_]:
 
 def _distance_to_boundary(q: FloatArray, P: FloatArray) -> FloatArray:
     """Distance from each point (M, 2) to the polygon's edges, (M,)."""
+    return _blocks(q, P, _distance_block)
+
+
+def _distance_block(q: FloatArray, P: FloatArray) -> FloatArray:
     a, b = P, np.roll(P, -1, axis=0)
     ab = b - a
     t = np.einsum("mkd,kd->mk", q[:, None, :] - a[None], ab) / np.einsum("kd,kd->k", ab, ab)

@@ -167,6 +167,10 @@ class ParticlePath(_Model):
     b: float
 
 
+# The step count of a scene whose duration / dt overflows: "more than can be counted".
+MAX_STEPS = 2**63 - 1
+
+
 class Scene(_Model):
     """A whole scene, with every default filled in."""
 
@@ -191,8 +195,13 @@ class Scene(_Model):
 
     @property
     def num_steps(self) -> int:
-        """Steps the original takes: ceil(duration / dt) in float64."""
-        return int(math.ceil(self.duration / self.integrator.dt))
+        """Steps the original takes: ceil(duration / dt) in float64.
+
+        A ratio too large for a float64 (1e300 s at dt 1e-10) counts as ``MAX_STEPS``,
+        more than any run could take, so that limits on runs refuse it.
+        """
+        ratio = self.duration / self.integrator.dt
+        return int(math.ceil(ratio)) if math.isfinite(ratio) else MAX_STEPS
 
     @property
     def collision_type(self) -> str:
@@ -275,7 +284,10 @@ def check(scene: Scene, catalogue: Catalogue | None = None) -> list[Problem]:
     def bad(kind: str, index: int | None, attr: str | None, msg: str) -> None:
         out.append(Problem(kind, index, attr, msg))
 
-    if scene.simtype != "particle-system":
+    if scene.simtype == "stable-fluids":
+        bad("simtype", None, "type", "a stable-fluids scene is a FluidScene "
+            "(fosssim.kinds.fluids), not a particle-system Scene")
+    elif scene.simtype != "particle-system":
         what = _OTHER_THEMES.get(scene.simtype)
         if what is None:
             bad("simtype", None, "type", f"unknown simulation type '{scene.simtype}'; "

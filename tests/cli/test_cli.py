@@ -107,6 +107,9 @@ def test_a_blown_up_run_says_where(tmp_path: Path, capsys: pytest.CaptureFixture
                  '<particle m="1" px="0" py="0" vx="0" vy="0" fixed="0"/>'
                  '<particle m="1" px="1.5" py="0" vx="0" vy="0" fixed="0"/><edge i="0" j="1"/>'
                  '<springforce edge="0" k="1000" l0="1"/></scene>')
-    assert main(["run", str(p), "--quiet"]) == 0
+    assert main(["run", str(p), "--quiet"]) == 1  # a run that blew up is not a success
     err = capsys.readouterr().err
     assert "blew up at step" in err and "RuntimeWarning" not in err
+    assert err.strip().splitlines()[-1].startswith("fosssim: error: the simulation blew up")
+    assert main(["run", str(p), "--quiet", "--allow-blowup"]) == 0
+    assert "fosssim: warning: the simulation blew up" in capsys.readouterr().err

@@ -62,7 +62,9 @@ def server(server_process: Server) -> str:
     return server_process.url
 
 
-@pytest.fixture(scope="session")
+# Package-scoped: Playwright's sync API keeps an event loop running in the main thread while
+# it lives; the tests after this folder run asyncio loops of their own.
+@pytest.fixture(scope="package")
 def browser() -> Iterator[Any]:
     _need_chromium()
     with launch() as b:

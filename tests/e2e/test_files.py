@@ -137,6 +137,7 @@ def test_save_into_the_workspace_and_download_every_format(page: Any, server_wor
     assert saved.particles[0].m == 2 and len(saved.forces) == 1
     # Saving again writes the same file without asking.
     page.locator('input[data-path="particles.1.m"]').fill("3")
+    page.evaluate("document.querySelector('#canvas-hint').textContent = ''")  # wait for this save
     page.click("#save")
     page.wait_for_function("document.querySelector('#canvas-hint').textContent === 'Saved my-spring.xml.'")
     assert load_scene(server_workspace / "my-spring.xml").particles[1].m == 3
@@ -251,3 +252,63 @@ def test_a_webm_film_of_a_finished_run_is_the_whole_run_and_ends_with_it(page: A
     (shots / "run.webm").write_bytes(webm)
     assert webm[:4] == b"\x1a\x45\xdf\xa3" and len(webm) > 1000
     assert page.locator("#export-webm").inner_text() == "● WebM"
+
+
+MINE_XML = """<!-- two balls on a spring, written by hand -->
+<scene>
+  <duration time = "2"/>
+  <integrator type="symplectic-euler" dt="0.01"/>
+  <!-- the left one is heavy -->
+  <particle m="10" px="-1" py="0" vx="0" vy="0" fixed="0"/>
+  <particle px="1" m="1" py="0" vx="0" vy="0" fixed="0" radius="0.2"/>
+  <edge i="0" j="1"/>
+  <springforce edge="0" k="5" l0="1.5"/>
+</scene>
+"""
+
+
+def test_save_keeps_the_files_comments_asks_if_it_changed_and_save_as_asks_a_name(
+        page: Any, server_workspace: Path, shots: Path) -> None:
+    mine = server_workspace / "mine.xml"
+    mine.write_text(MINE_XML)
+    page.reload()
+    page.wait_for_function("[...document.querySelector('#scene-picker').options].some(o => o.value === 'mine.xml')",
+                           timeout=20_000)
+    page.select_option("#scene-picker", "mine.xml")
+    page.wait_for_function("document.querySelector('#scene-name').textContent === 'mine.xml'", timeout=20_000)
+    wait_for_scene(page, 2)
+    dialogs: list[str] = []
+    answers = iter([False, "copy.xml"])
+
+    def reply(dialog: Any) -> None:
+        dialogs.append(f"{dialog.type}: {dialog.message}")
+        answer = next(answers)
+        if answer is False:
+            dialog.dismiss()
+        else:
+            dialog.accept(answer)
+
+    page.on("dialog", reply)
+    # Ctrl+S over its own, unchanged file: no question; comments and untouched elements kept.
+    page.locator('input[data-path="particles.1.m"]').fill("3")
+    page.evaluate("document.activeElement.blur()")
+    page.keyboard.press("Control+s")
+    page.wait_for_function("document.querySelector('#canvas-hint').textContent === 'Saved mine.xml.'")
+    text = mine.read_text()
+    assert "<!-- the left one is heavy -->" in text and '<duration time = "2"/>' in text, text
+    assert load_scene(mine).particles[1].m == 3 and dialogs == []
+    # Changed on disk since: Ctrl+S asks, and "no" keeps the other program's change.
+    mine.write_text(text.replace('k="5"', 'k="6"'))
+    page.locator('input[data-path="particles.1.m"]').fill("4")
+    page.evaluate("document.activeElement.blur()")
+    page.keyboard.press("Control+s")
+    page.wait_for_timeout(800)
+    assert dialogs and "mine.xml has changed on disk since it was opened" in dialogs[0], dialogs
+    assert 'k="6"' in mine.read_text() and load_scene(mine).particles[1].m == 3
+    # Ctrl+Shift+S asks for a name and writes a new file; the original stays.
+    page.keyboard.press("Control+Shift+s")
+    page.wait_for_function("document.querySelector('#canvas-hint').textContent === 'Saved copy.xml.'")
+    assert dialogs[1].startswith("prompt:"), dialogs
+    assert load_scene(server_workspace / "copy.xml").particles[1].m == 4
+    assert 'k="6"' in mine.read_text()
+    page.screenshot(path=str(shots / "save-as.png"))

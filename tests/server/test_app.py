@@ -90,7 +90,7 @@ def test_get_a_broken_or_missing_scene_says_what_and_where(client: TestClient,
 def test_save_writes_the_scene_to_the_workspace(client: TestClient, workspace: Path,
                                                 fmt: str) -> None:
     r = client.put("/api/scenes/two", json={"scene": spring(), "format": fmt})
-    assert r.status_code == 200 and r.json() == {"name": f"two.{fmt}"}
+    assert r.status_code == 200 and r.json()["name"] == f"two.{fmt}" and r.json()["version"]
     assert load_scene(workspace / f"two.{fmt}") == load_demo("spring")
     assert sorted(os.listdir(workspace)) == [f"two.{fmt}"]  # no temporary file left
     # An existing file is replaced only when asked to.
@@ -322,3 +322,13 @@ def test_info_carries_the_stub_and_the_sandbox(client) -> None:  # type: ignore[
     info = client.get("/api/info").json()
     assert "@fosssim.register_force" in info["code_stub"]
     assert info["sandbox"]["enabled"] is True and info["sandbox"]["layers"]
+
+
+def test_a_fluid_scene_is_not_opened_in_the_particle_builder(client, workspace) -> None:  # type: ignore[no-untyped-def]
+    xml = ('<scene><simtype type="stable-fluids" advect="0"/><velocityfieldpattern code="1"/>'
+           '<duration time="0.3"/><diffusion diff="0.0"/><viscosity visc="0.0"/></scene>')
+    (workspace / "fluid.xml").write_text(xml)
+    for r in (client.get("/api/scenes/fluid.xml"),
+              client.post("/api/parse", json={"text": xml, "format": "xml"})):
+        assert r.status_code == 422, r.text
+        assert "stable-fluids scene" in r.json()["problems"][0]["message"]

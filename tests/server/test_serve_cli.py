@@ -63,3 +63,13 @@ def test_serve_prints_its_url_and_streams_without_compression(tmp_path: Path) ->
     finally:
         server.stop()
     assert server.proc.returncode is not None
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--max-body", "0"], "--max-body must be between 1 and 4096 MiB"),
+    (["--max-particles", "0"], "--max-particles must be at least 1"),
+])
+def test_request_limits_are_checked(capsys: pytest.CaptureFixture[str], argv: list[str],
+                                    words: str) -> None:
+    assert main(["serve", "--no-browser", *argv]) == 2
+    assert words in capsys.readouterr().err

@@ -18,7 +18,7 @@ import { Connection, decodeFrame, wsUrl } from "./connection";
 import { $, h } from "./dom";
 import { CodePanel } from "./editor/panel";
 import { FrameStore } from "./frames";
-import { ProblemsError, SAVE_EXISTS, describeProblem, download, exportText, formatOf, parseFile, saveToWorkspace, type Format } from "./io/files";
+import { ProblemsError, SAVE_CHANGED, SAVE_EXISTS, describeProblem, download, exportText, formatOf, parseFile, saveToWorkspace, type Format } from "./io/files";
 import { WebmRecorder, canvasPng, recordGif } from "./io/media";
 import { Controls } from "./player/controls";
 import { drawingOf, initialPositions, type Drawing } from "./player/drawing";
@@ -29,7 +29,7 @@ import { strainRange } from "./player/strain";
 import { StrainBar } from "./player/strainbar";
 import { View, fitView } from "./player/view";
 import { Plots } from "./plots/plots";
-import type { InfoResponse, LoadedMessage, Scene, ScenesResponse, ServerMessage, OpenRequest } from "./protocol";
+import type { InfoResponse, LoadedMessage, Scene, ScenesResponse, ServerMessage, OpenRequest, SaveResponse } from "./protocol";
 
 const AUTOSAVE_KEY = "fosssim.autosave";
 const LOAD_DEBOUNCE_MS = 150;
@@ -69,6 +69,8 @@ class App {
   private draftPositions: Float32Array = new Float32Array(0);
   private draftDrawing: Drawing | null = null;
   sceneName = "untitled";
+  /** What the workspace file `sceneName` held when opened or last saved (null: not a workspace file). */
+  sceneVersion: string | null = null;
   framesReceived = 0;
   readonly frameTimes: number[] = [];
   private lastRaf = 0;
@@ -137,6 +139,7 @@ class App {
       this.code.setInfo(this.info);
       $("#workspace").textContent = this.info.workspace ? `Workspace: ${this.info.workspace}` : "Built-in gallery";
       ($("#save") as HTMLButtonElement).disabled = !this.info.workspace;
+      ($("#save-as") as HTMLButtonElement).disabled = !this.info.workspace;
       const scenes = await this.refreshPicker(null);
       const first = scenes.scenes[0];
       if (first) {
@@ -157,6 +160,7 @@ class App {
     picker.replaceChildren(
       h("option", { value: "" }, "— choose a scene —"),
       ...scenes.scenes.map((s) => h("option", { value: s.name }, `${s.source === "demo" ? "Demo" : "File"}: ${s.title || s.name}`)),
+      h("option", { value: "*fluids" }, "Demo: Stable fluids (paint and stir with the mouse)"),
       h("option", { value: "*new" }, "New empty scene"),
     );
     if (selected !== null && scenes.scenes.some((s) => s.name === selected)) picker.value = selected;
@@ -168,21 +172,27 @@ class App {
       this.replaceScene(emptyScene(), "untitled", false);
       return;
     }
+    if (name === "*fluids") {
+      location.href = "fluids.html"; // fluids have a page of their own
+      return;
+    }
     // With the user's force types, the server reads the file knowing them (else they are unknown).
     const forces = this.code.catalog.userForces;
     const response = forces.length
       ? await fetch("api/open", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify({ name, forces } satisfies OpenRequest) })
       : await fetch(`api/scenes/${encodeURIComponent(name)}`);
-    const body = (await response.json()) as { scene?: Scene; problems?: ProblemsError["problems"] };
+    const body = (await response.json()) as { scene?: Scene; version?: string | null; problems?: ProblemsError["problems"] };
     if (!response.ok || !body.scene) {
       this.showProblems((body.problems ?? []).map(describeProblem), `${name} could not be opened`);
       return;
     }
     this.replaceScene(body.scene, name, play);
+    this.sceneVersion = body.version ?? null;
   }
 
   replaceScene(scene: Scene, name: string, play: boolean): void {
     this.sceneName = name;
+    this.sceneVersion = null; // openNamed sets it for a workspace file
     $("#scene-name").textContent = name;
     const picker = $<HTMLSelectElement>("#scene-picker");
     picker.value = [...picker.options].some((o) => o.value === name) ? name : "";
@@ -289,6 +299,10 @@ class App {
       case "derivatives":
         this.code.onDerivatives(m);
         break;
+      case "fluid_loaded":
+        this.pendingLoad = false;
+        this.showProblems(["stable-fluids scenes play on the fluids page (Demo: Stable fluids)"], "This is a fluid scene");
+        break;
       default: {
         const unknown: never = m;
         console.warn("unknown message from the server", unknown);
@@ -382,7 +396,8 @@ class App {
       if (file) void this.importFile(file);
       fileInput.value = "";
     });
-    $("#save").addEventListener("click", () => void this.save());
+    $("#save").addEventListener("click", () => void this.save(false));
+    $("#save-as").addEventListener("click", () => void this.save(true));
     $("#save-xml").addEventListener("click", () => void this.exportScene("xml"));
     $("#save-json").addEventListener("click", () => void this.exportScene("json"));
     $("#export-png").addEventListener("click", () => void this.exportPng());
@@ -392,6 +407,12 @@ class App {
     $("#redo").addEventListener("click", () => this.undo(true));
     window.addEventListener("keydown", (e) => {
       if (!(e.ctrlKey || e.metaKey) || e.altKey) return;
+      // Ctrl+S saves the scene, Ctrl+Shift+S asks for a name; in the code editor it is the editor's.
+      if (e.key.toLowerCase() === "s" && !(e.target as HTMLElement).closest("[contenteditable]")) {
+        e.preventDefault();
+        if (!$<HTMLButtonElement>("#save").disabled) void this.save(e.shiftKey);
+        return;
+      }
       // In a text field the browser's own undo of its text applies.
       if ((e.target as HTMLElement).closest("input[type=text], textarea, [contenteditable]")) return;
       const key = e.key.toLowerCase();
@@ -456,27 +477,37 @@ class App {
     }
   }
 
-  private async save(): Promise<void> {
+  /**
+   * Save (Ctrl+S) writes over the file the scene came from, as long as that file still
+   * holds what was opened; Save as (Ctrl+Shift+S), or Save of a scene with no file, asks
+   * for a name. Replacing any other file, or one changed on disk, asks first.
+   */
+  private async save(asNew: boolean): Promise<void> {
     if (this.refuseInvalid("Not saved")) return;
-    // The file the scene came from is saved over without asking; any other name is asked for.
     const isFile = formatOf(this.sceneName) !== null;
-    const name = isFile ? this.sceneName : prompt("Save in the workspace as (name.xml or name.json):", `${this.baseName()}.json`);
+    // Only a file opened from (or saved into) the workspace has a version: an imported
+    // file of the same name in the workspace is another file.
+    const own = isFile && this.sceneVersion !== null && !asNew;
+    const name = own ? this.sceneName : prompt("Save in the workspace as (name.xml or name.json):", isFile ? this.sceneName : `${this.baseName()}.json`);
     if (!name) return;
     const format = formatOf(name) ?? "json";
     const scene = this.editor.scene;
+    const forces = this.code.catalog.userForces;
     try {
-      let saved: string;
+      let saved: SaveResponse;
       try {
-        saved = await saveToWorkspace(name, scene, format, isFile, this.code.catalog.userForces);
+        saved = await saveToWorkspace(name, scene, format, own, forces, own ? this.sceneVersion : null);
       } catch (err) {
-        if (!(err instanceof ProblemsError && err.status === SAVE_EXISTS)) throw err;
-        if (!confirm(`${name} exists already in the workspace. Replace it?`)) return;
-        saved = await saveToWorkspace(name, scene, format, true, this.code.catalog.userForces);
+        if (!(err instanceof ProblemsError && (err.status === SAVE_EXISTS || err.status === SAVE_CHANGED))) throw err;
+        const why = err.status === SAVE_CHANGED ? "has changed on disk since it was opened" : "exists already in the workspace";
+        if (!confirm(`${name} ${why}. Replace it?`)) return;
+        saved = await saveToWorkspace(name, scene, format, true, forces, null);
       }
-      this.sceneName = saved;
-      $("#scene-name").textContent = saved;
-      this.hint(`Saved ${saved}.`);
-      await this.refreshPicker(saved);
+      this.sceneName = saved.name;
+      this.sceneVersion = saved.version;
+      $("#scene-name").textContent = saved.name;
+      this.hint(`Saved ${saved.name}.`);
+      await this.refreshPicker(saved.name);
     } catch (err) {
       this.showProblems(err instanceof ProblemsError ? err.problems.map(describeProblem) : [String(err)], "Not saved");
     }

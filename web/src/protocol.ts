@@ -6,6 +6,8 @@
 
 export const WS_PATH = "/ws";
 export const FRAME_KIND_POSITIONS = 1;
+export const FRAME_KIND_FLUID = 2;
+export const FLUID_LAYERS = ["dye", "u", "v", "pressure"];
 export const FRAME_HEADER_BYTES = 48;
 export const FRAME_OFFSETS = {
   kind: 0,
@@ -150,6 +152,17 @@ export interface ExportRequest {
   forces: ForceType[];
 }
 
+/** A stable-fluids scene was loaded: frame 0 (kind FRAME_KIND_FLUID) follows. */
+export interface FluidLoadedMessage {
+  type: "fluid_loaded";
+  scene: FluidScene;
+  /** cells per side; frames carry N x N values per layer */
+  n: number;
+  dt: number;
+  /** steps of the scene's duration */
+  num_steps: number;
+}
+
 /** A force the scene builder can add (``fosssim.Force.describe()``). */
 export interface ForceType {
   type: string;
@@ -245,6 +258,24 @@ export interface OutputMessage {
   text: string;
 }
 
+/**
+ * Stable fluids: add dye and push the fluid in a disc (fractions of the box, y down).
+ *
+ * The amounts fall off linearly to the disc's edge; while paused, a frame answers.
+ */
+export interface PaintMessage {
+  type: "paint";
+  x: number;
+  y: number;
+  radius: number;
+  /** density added at the centre */
+  dye: number;
+  /** velocity added, rightwards */
+  du: number;
+  /** velocity added, downwards */
+  dv: number;
+}
+
 /** One parameter of a force type (``fosssim.Param.describe()``). */
 export interface ParamInfo {
   name: string;
@@ -326,16 +357,22 @@ export interface SaveRequest {
   overwrite: boolean;
   /** force types of the user's code (as in `code_loaded`), accepted as known types: their declared parameters are checked, their own rules in the worker */
   forces: ForceType[];
+  /** the version of the file the scene was opened from: if the file has changed since, it is kept and the answer is 409 */
+  base_version: string | null;
 }
 
 export interface SaveResponse {
   name: string;
+  /** the saved file's version */
+  version: string | null;
 }
 
 /** ``GET /api/scenes/{name}``. */
 export interface SceneResponse {
   name: string;
   scene: Scene;
+  /** of a workspace file: what it held when read (a hash of its bytes), to send back as a save's base_version */
+  version: string | null;
 }
 
 export interface SceneSummary {
@@ -391,11 +428,59 @@ export interface Color {
   b: number;
 }
 
+/** Dye present at t = 0: ``amount`` (density units) in a disc of ``radius`` (box fractions). */
+export interface DyeBlob {
+  x: number;
+  y: number;
+  radius: number;
+  amount: number;
+}
+
 /** A segment between particles ``i`` and ``j``, drawn (and collided) as a capsule. */
 export interface Edge {
   i: number;
   j: number;
   radius: number;
+}
+
+/** A stable-fluids scene with every default filled in. */
+export interface FluidScene {
+  simtype: "stable-fluids";
+  description: string;
+  duration: number;
+  /** <velocityfieldpattern code=...> */
+  pattern: number;
+  /** <diffusion diff=...>: of the dye only */
+  diff: number;
+  /** <viscosity visc=...>: of the velocity */
+  visc: number;
+  advect: boolean;
+  project: boolean;
+  /** cells per side */
+  n: number;
+  dt: number;
+  /** Gauss-Seidel sweeps per solve */
+  iterations: number;
+  /** vorticity confinement strength; 0 = off */
+  vorticity: number;
+  dye: DyeBlob[];
+  sources: FluidSource[];
+}
+
+/**
+ * A source acting at every step in a disc of ``radius`` (box fractions) around (x, y).
+ *
+ * ``dye``: density added per second to each cell in the disc; ``u``, ``v``:
+ * velocity added per second (an acceleration, in the units of the velocity
+ * field) to the faces in the disc, u rightwards and v downwards.
+ */
+export interface FluidSource {
+  x: number;
+  y: number;
+  radius: number;
+  dye: number;
+  u: number;
+  v: number;
 }
 
 /**
@@ -490,6 +575,7 @@ export type ClientMessage =
   | RateMessage
   | CodeMessage
   | CheckDerivativesMessage
+  | PaintMessage
 ;
 export type ServerMessage =
   | LoadedMessage
@@ -500,4 +586,5 @@ export type ServerMessage =
   | CodeErrorMessage
   | OutputMessage
   | DerivativesMessage
+  | FluidLoadedMessage
 ;

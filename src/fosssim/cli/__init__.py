@@ -29,12 +29,25 @@ def build_parser() -> argparse.ArgumentParser:
                            epilog=mod.EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
         mod.add_arguments(p)
         p.set_defaults(_main=mod.main)
+        _remember_parsers(p)
     return parser
+
+
+def _remember_parsers(p: argparse.ArgumentParser) -> None:
+    """Each (sub)command's parser, in its namespace: a bad option shows that one's usage."""
+    p.set_defaults(_parser=p)
+    for action in p._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for child in action.choices.values():
+                _remember_parsers(child)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        # argparse would print the top-level usage; the command's own is the useful one.
+        getattr(args, "_parser", parser).error(f"unrecognized arguments: {' '.join(extra)}")
     if not getattr(args, "_main", None):
         parser.print_help()
         return 2

@@ -45,6 +45,13 @@ def report_errors() -> Iterator[_Status]:
         status.code = 130
 
 
+def _is_terminal(stream: object) -> bool:
+    try:
+        return bool(stream.isatty())  # type: ignore[attr-defined]
+    except (AttributeError, ValueError):  # no isatty, or closed
+        return False
+
+
 def warn(msg: str) -> None:
     print(f"fosssim: warning: {msg}", file=sys.stderr)
 
@@ -59,8 +66,11 @@ def load(path: str) -> Scene:
 
 @contextlib.contextmanager
 def progress_bar(total: int, desc: str, enabled: bool = True) -> Iterator[Callable[[int], None]]:
-    """A progress callback taking the number of steps done; the bar shows after 1 s."""
-    if not enabled:
+    """A progress callback taking the number of steps done; the bar shows after 1 s.
+
+    Only on a terminal: in a pipe or a log file its carriage returns would be noise.
+    """
+    if not enabled or not _is_terminal(sys.stderr):
         yield lambda done: None
         return
     from tqdm import tqdm

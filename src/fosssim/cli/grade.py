@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 from fosssim.cli.common import CliError, load, progress_bar
@@ -14,16 +15,20 @@ for every step k, load the submitted state k, take one reference step, compare w
 the submitted state k+1. Prints accumulated and maximum residuals of positions and
 velocities, the first failing step, and PASS or FAIL. Exit status 0 only on PASS.
 The submission may be a .bin written by the course's C++ program or by fosssim, or
-a fosssim .npz."""
+a fosssim .npz. Stable-fluids scenes are graded by their own rule: per step, the L1
+and maximum residuals of the velocity fields u and v."""
 EXAMPLES = """examples:
   fosssim grade scene.xml mine.bin
   fosssim grade scene.xml mine.bin && echo passed
+  fosssim grade fluid.xml first10steps.bin --duration 0.1
 """
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("scene", help="scene file (.xml or .json)")
     p.add_argument("submission", help="trajectory to grade (.bin or .npz)")
+    p.add_argument("--duration", type=float, metavar="T",
+                   help="grade as a run of T seconds (default: the scene's duration)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -33,9 +38,16 @@ def main(args: argparse.Namespace) -> int:
     from fosssim.simulation import Simulation
 
     scene = load(args.scene)
+    if args.duration is not None:
+        if not (math.isfinite(args.duration) and args.duration >= 0):
+            raise CliError(f"--duration must be a number >= 0, got {args.duration}")
+        scene = scene.model_copy(update={"duration": args.duration})
     path = Path(args.submission)
     if not path.exists():
         raise CliError(f"no such trajectory file: {path}")
+    if scene.simtype == "stable-fluids":  # another kind of simulation: its own rule
+        from fosssim.kinds.fluids.cli import grade_fluid_file
+        return grade_fluid_file(args, scene, path)  # type: ignore[arg-type]
     n = len(scene.particles)
     if path.suffix.lower() == ".npz":
         traj = read_npz(path)

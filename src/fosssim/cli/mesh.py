@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from fosssim.cli.common import CliError
-from fosssim.scene import Scene, SceneError
+from fosssim.scene import Problem, Scene, SceneError
 
 NAME = "mesh"
 HELP = "write an elastic sheet (rectangle, disc, polygon) or rod as a scene"
@@ -70,6 +70,9 @@ def _common(p: argparse.ArgumentParser, sheet: bool) -> None:
     p.add_argument("-o", "--output", required=True, metavar="OUT",
                    help="scene file to write: OUT.xml or OUT.json")
     p.add_argument("--force", action="store_true", help="overwrite OUT if it exists")
+    p.add_argument("--max-particles", type=int, default=None, metavar="N",
+                   help="refuse a body of more than N particles (default "
+                   f"{_max_default():,}; the size is estimated before any work)")
     p.add_argument("--fix", type=_fix, metavar="WHAT",
                    help="particles to fix: sides (left, right, top, bottom) and/or particle "
                    "indices, comma-separated, e.g. 'left' or 'left,right' or '0'")
@@ -87,6 +90,11 @@ def _common(p: argparse.ArgumentParser, sheet: bool) -> None:
                    help="integrator type (default implicit-euler)")
     p.add_argument("--dt", type=float, default=0.01, help="time step (default 0.01)")
     p.add_argument("--duration", type=float, default=5.0, help="simulated time (default 5)")
+
+
+def _max_default() -> int:
+    from fosssim.mesh import MAX_PARTICLES
+    return MAX_PARTICLES
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -132,12 +140,14 @@ def main(args: argparse.Namespace) -> int:
     for name in ("dt", "duration", "gravity"):
         if not math.isfinite(getattr(args, name)):
             raise CliError(f"--{name} must be a finite number")
+    if args.max_particles is not None and args.max_particles < 1:
+        raise CliError(f"--max-particles must be at least 1, got {args.max_particles}")
     try:
         scene = _build(args)
     except SceneError as exc:
         # Name the command-line option, not the function parameter.
-        raise CliError("; ".join(f"--{_OPTION.get(p.attribute or '', p.attribute)}: {p.message}"
-                                 if p.kind == "mesh" else str(p) for p in exc.problems)) from None
+        raise CliError("; ".join(_option_message(p) if p.kind == "mesh" else str(p)
+                                 for p in exc.problems)) from None
     try:
         save_scene(scene, out)
     except OSError as exc:
@@ -152,20 +162,29 @@ def main(args: argparse.Namespace) -> int:
 _OPTION = {"youngsmodulus": "youngs", "poissonratio": "poisson", "fixed": "fix"}
 
 
+def _option_message(p: Problem) -> str:
+    text = f"--{_OPTION.get(p.attribute or '', p.attribute)}: {p.message}"
+    if "particles; the limit is" in p.message:
+        text += " (--max-particles N changes the limit)"
+    return text
+
+
 def _build(args: argparse.Namespace) -> Scene:
     from fosssim import mesh
 
     setup = mesh.Setup(integrator=args.integrator, dt=args.dt, duration=args.duration,
                        gravity=args.gravity)
     fixed = args.fix
+    limit = args.max_particles
     if args.shape == "rod":
         scene = mesh.rod(args.points, stretch=args.stretch, bend=args.bend,
                          density=args.density, segments=args.segments,
-                         straight=args.straight, setup=setup, fixed=fixed)
+                         straight=args.straight, setup=setup, fixed=fixed, max_particles=limit)
     else:
         material = mesh.Material(youngsmodulus=args.youngs, poissonratio=args.poisson,
                                  density=args.density)
-        common = dict(material=material, setup=setup, fixed=fixed, edges=args.edges)
+        common = dict(material=material, setup=setup, fixed=fixed, edges=args.edges,
+                      max_particles=limit)
         if args.shape == "rectangle":
             scene = mesh.rectangle(args.size, args.cells, center=_one(args.center), **common)
         elif args.shape == "disc":

@@ -5,7 +5,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
+import signal
+import stat
 import sys
+import tempfile
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -27,6 +31,8 @@ DESCRIPTION = """Run a scene from start to end without drawing, print a one-line
 and write the trajectory if -o is given: a .bin in the original program's format
 (x, v per frame, impulses where the scene handles collisions), or a .npz with
 time, x, v, energies and momentum per frame.
+A stable-fluids scene writes the original's fluid frames (the velocity after
+diffusion, after advection and at the end of each step, the dye) or their .npz.
 
 With --code, the forces and integrators of a Python module join the built-ins (and
 replace those of the same name) for this run. The module runs in the same sandbox as
@@ -44,6 +50,9 @@ EXAMPLES = """examples:
 
 # A request to the sandbox takes at most this long by design, far inside its time limit.
 _BATCH_SECONDS = 0.25
+# Runs longer than this are refused before they start (the course's longest scene takes
+# 50,000 steps); --max-steps changes it, --no-step-limit lifts it.
+MAX_STEPS = 10_000_000
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -57,6 +66,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="with --code: run the module in this process (trusted code only)")
     p.add_argument("--time-limit", type=float, default=10.0, metavar="SECONDS",
                    help="with --code: wall time the code may take for one step (default 10)")
+    p.add_argument("--max-steps", type=int, default=MAX_STEPS, metavar="N",
+                   help=f"refuse a run of more than N steps (default {MAX_STEPS:,})")
+    p.add_argument("--no-step-limit", action="store_true",
+                   help="run however many steps the scene and --duration ask for")
+    p.add_argument("--allow-blowup", action="store_true",
+                   help="exit 0 even when positions, velocities or energy stop being finite")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -101,9 +116,54 @@ def main(args: argparse.Namespace) -> int:
         raise CliError(f"--duration must be a number >= 0, got {args.duration}")
     if not 0 < args.time_limit <= 3600:
         raise CliError(f"--time-limit must be between 0 and 3600 s, got {args.time_limit}")
+    if args.max_steps < 0:
+        raise CliError(f"--max-steps must be a number >= 0, got {args.max_steps}")
+    if out is not None:
+        check_output(out)
+    with _terminate_as_interrupt():
+        return _main(args, out)
+
+
+@contextmanager
+def _terminate_as_interrupt() -> Iterator[None]:
+    """SIGTERM (a kill) ends the run as Ctrl-C does: the output's previous file is kept."""
+    def interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+    try:
+        previous = signal.signal(signal.SIGTERM, interrupt)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def check_output(out: Path) -> None:
+    """Refuse, before any work, an output that cannot be written."""
+    parent = out.parent if str(out.parent) else Path(".")
+    if not parent.is_dir():
+        raise CliError(f"cannot write {out}: the folder '{parent}' does not exist")
+    if out.is_dir():
+        raise CliError(f"cannot write {out}: it is a folder")
+    if out.exists() and (not os.access(out, os.W_OK) or out.stat().st_mode & 0o222 == 0):
+        raise CliError(f"cannot write {out}: the file is read-only; it was kept")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise CliError(f"cannot write {out}: the folder '{parent}' is not writable")
+
+
+def _main(args: argparse.Namespace, out: Path | None) -> int:
     if args.code is None:
         scene = _with_duration(load(args.scene), args.duration)
+        if scene.simtype == "stable-fluids":  # another kind of simulation: its own loop
+            from fosssim.kinds.fluids.cli import run_fluid
+            return run_fluid(args, scene, out)  # type: ignore[arg-type]
         return _run(args, scene, _local_states(scene, None), out)
+    from fosssim.kinds.fluids.xml import is_fluid_file
+    if is_fluid_file(args.scene):
+        raise CliError("--code adds forces and integrators to particle systems; "
+                       f"{args.scene} is a stable-fluids scene")
     code_path = Path(args.code)
     try:
         source = code_path.read_text(encoding="utf-8")
@@ -233,32 +293,140 @@ def _print_output(run: SandboxRun | None) -> None:
 # --- where the frames go ------------------------------------------------------------------
 
 
+class _WriteFailed(Exception):
+    """Writing the trajectory failed (a full disc, a file size limit)."""
+
+    def __init__(self, exc: OSError):
+        super().__init__(exc.strerror or str(exc))
+
+
+class _Target:
+    """A trajectory written beside ``out`` under a temporary name, renamed over it at the end.
+
+    Until then ``out``'s previous file is untouched: an interrupted run, a kill or a full
+    disc never leaves a truncated trajectory in its place.
+    """
+
+    def __init__(self, out: Path):
+        from fosssim.io.files import _umask
+        self.out = out
+        try:
+            self.mode = stat.S_IMODE(out.stat().st_mode)
+        except FileNotFoundError:
+            self.mode = 0o666 & ~_umask()
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp",
+                                       dir=out.parent if str(out.parent) else ".")
+        except OSError as exc:
+            raise CliError(f"cannot write {out}: {exc.strerror or exc}") from None
+        os.close(fd)
+        self.tmp = Path(tmp)
+
+    def _move(self, to: Path) -> None:
+        os.chmod(self.tmp, self.mode)
+        os.replace(self.tmp, to)
+
+    def commit(self) -> None:
+        self._move(self.out)
+
+    def keep_partial(self) -> Path:
+        """The unfinished file under ``OUT.partial``; ``out`` keeps what it had."""
+        partial = self.out.with_name(self.out.name + ".partial")
+        self._move(partial)
+        return partial
+
+
 @contextmanager
 def _sink(scene: Scene, out: Path | None, n: int) -> Iterator[Callable[[State], None]]:
-    """A function that writes one frame to ``out`` (.bin as it goes, .npz at the end)."""
-    from fosssim.io.trajectory import BinWriter, NpzWriter
+    """A function that writes one frame to ``out`` (.bin as it goes, .npz at the end).
+
+    The run ends one of three ways: it finishes, or the user's code fails (the frames
+    computed are the result: renamed over ``out``), or it is interrupted or cannot write
+    (they go to ``OUT.partial``, said on stderr, and ``out`` is left as it was).
+    """
     if out is None:
         yield lambda s: None
         return
-    if out.suffix.lower() == ".bin":
-        try:
-            f = open(out, "wb")
-        except OSError as exc:
-            raise CliError(f"cannot write {out}: {exc.strerror}") from None
-        writer = BinWriter(f, scene.records_impulses)
-        try:
-            yield lambda s: writer.write(s.x, s.v, s.impulses)
-        finally:
-            f.close()
+    target = _Target(out)
+    frames = 0
+    try:
+        with _writer(scene, target.tmp, n, binary=out.suffix.lower() == ".bin") as write:
+            def counted(s: State) -> None:
+                nonlocal frames
+                write(s)
+                frames += 1
+            yield counted
+    except (KeyboardInterrupt, _WriteFailed) as exc:
+        partial = target.keep_partial()
+        why = "interrupted" if isinstance(exc, KeyboardInterrupt) else f"cannot write {out}: {exc}"
+        warn(f"{why}; the {frames:,} frames written are kept in {partial}; "
+             f"{out} was left as it was")
+        if isinstance(exc, _WriteFailed):
+            raise CliError(f"the run stopped: cannot write {out}: {exc}") from None
+        raise
+    except BaseException:
+        target.commit()  # the user's code failed: what it computed is the run's result
+        raise
+    target.commit()
+
+
+@contextmanager
+def _writer(scene: Scene, path: Path, n: int,
+            binary: bool) -> Iterator[Callable[[State], None]]:
+    from fosssim.io.trajectory import BinWriter, NpzWriter
+    if binary:
+        with open(path, "wb") as f:
+            writer = BinWriter(f, scene.records_impulses)
+
+            def write(s: State) -> None:
+                try:
+                    writer.write(s.x, s.v, s.impulses)
+                except OSError as exc:
+                    raise _WriteFailed(exc) from None
+            try:
+                yield write
+            finally:
+                try:
+                    f.flush()
+                except OSError as exc:
+                    raise _WriteFailed(exc) from None
         return
     npz = NpzWriter(scene.integrator.dt, n, scene.records_impulses)
     try:
         yield lambda s: npz.write(s.t, s.x, s.v, s.kinetic, s.potential, s.momentum, s.impulses)
     finally:
-        npz.save(out)  # what was computed is kept, also when the code failed
+        try:
+            npz.save(path)  # what was computed is kept, also when the code failed
+        except OSError as exc:
+            raise _WriteFailed(exc) from None
+
+
+
+def _check_steps(args: argparse.Namespace, scene: Scene, out: Path | None) -> None:
+    """Refuse up front a run longer than --max-steps, saying what it would have written."""
+    steps = scene.num_steps
+    if args.no_step_limit or steps <= args.max_steps:
+        return
+    n = len(scene.particles)
+    frame = 32 * n + (4 if scene.records_impulses else 0)  # x and v as float64, a count
+    size = f", writing at least {_size((steps + 1) * frame)} to {out}" if out is not None else ""
+    raise CliError(f"{Path(args.scene).name}: the run would take {steps:,} steps "
+                   f"(duration {scene.duration:g} s / dt {scene.integrator.dt:g}){size}; the "
+                   f"limit is {args.max_steps:,} steps: --max-steps N changes it, "
+                   "--no-step-limit lifts it")
+
+
+def _size(nbytes: float) -> str:
+    for unit in ("bytes", "kB", "MB", "GB", "TB", "PB"):
+        if nbytes < 1000 or unit == "PB":
+            return f"{nbytes:,.0f} {unit}" if unit == "bytes" else f"{nbytes:,.1f} {unit}"
+        nbytes /= 1000
+    return f"{nbytes:,.1f} PB"
 
 
 def _run(args: argparse.Namespace, scene: Scene, states: Iterator[State], out: Path | None) -> int:
+    import numpy as np
+    _check_steps(args, scene, out)
     steps = scene.num_steps
     n = len(scene.particles)
     first: State | None = None
@@ -266,7 +434,8 @@ def _run(args: argparse.Namespace, scene: Scene, states: Iterator[State], out: P
     impulses = 0
     diverged: int | None = None
     start = time.perf_counter()
-    with _sink(scene, out, n) as write, \
+    # A state that blew up is told once at the end, not as numpy's warnings at every step.
+    with np.errstate(all="ignore"), _sink(scene, out, n) as write, \
             progress_bar(steps, Path(args.scene).name, not args.quiet) as tick:
         for s in states:
             first = first or s
@@ -274,7 +443,8 @@ def _run(args: argparse.Namespace, scene: Scene, states: Iterator[State], out: P
             impulses += len(s.impulses)
             write(s)
             tick(s.step)
-            if diverged is None and not (_finite(s.x) and _finite(s.v)):
+            if diverged is None and not (_finite(s.x) and _finite(s.v)
+                                         and math.isfinite(s.kinetic + s.potential)):
                 diverged = s.step
     wall = time.perf_counter() - start
     assert first is not None and last is not None
@@ -291,11 +461,14 @@ def _run(args: argparse.Namespace, scene: Scene, states: Iterator[State], out: P
                                                        else " (sandboxed)"))
     if out is not None:
         parts.append(f"wrote {out}")
-    print(", ".join(parts))
+    print(", ".join(parts), flush=True)
     if diverged is not None:
-        warn(f"the simulation blew up at step {diverged} (t = {diverged * scene.integrator.dt:g} s):"
-             " positions or velocities stopped being finite numbers; try a smaller dt or an"
-             " implicit integrator")
+        what = "warning" if args.allow_blowup else "error"
+        print(f"fosssim: {what}: the simulation blew up at step {diverged} "
+              f"(t = {diverged * scene.integrator.dt:g} s): positions, velocities or energy "
+              f"stopped being finite numbers (energy {e0:.6g} -> {e1:.6g}); try a smaller dt "
+              "or an implicit integrator", file=sys.stderr)
+        return 0 if args.allow_blowup else 1
     return 0
 
 

@@ -45,6 +45,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="wall time users' code may take for one request (default 10)")
     p.add_argument("--memory-limit", type=int, default=None, metavar="MIB",
                    help="memory of one worker, in MiB (default 2048)")
+    p.add_argument("--max-body", type=int, default=None, metavar="MIB",
+                   help="largest request body (a scene to save, parse or export), in MiB "
+                   "(default 40)")
+    p.add_argument("--max-particles", type=int, default=None, metavar="N",
+                   help="largest elastic body the scene builder's mesher makes (default 50,000)")
 
 
 def _bind(host: str, port: int) -> socket.socket:
@@ -100,6 +105,7 @@ def main(args: argparse.Namespace) -> int:
                            "holds your scenes")
     if args.port is not None and not 0 <= args.port <= 65535:
         raise CliError(f"--port must be between 0 and 65535, got {args.port}")
+    request_limits = _request_limits(args)
     sock = _listen(args.host, args.port)
     port = sock.getsockname()[1]
     shown_host = f"[{args.host}]" if ":" in args.host else args.host
@@ -112,7 +118,8 @@ def main(args: argparse.Namespace) -> int:
     # took 5-7 ms instead of 4 us on two loaded cores).
     threadpool_limits(1, user_api="blas")
     limits = _limits(args)
-    app = create_app(workspace, limits=limits, spare_workers=args.spare_workers, prestart=True)
+    app = create_app(workspace, limits=limits, spare_workers=args.spare_workers, prestart=True,
+                     **request_limits)
     # Per-message deflate off: compressing float32 frames costs far more than it saves.
     # Scenes arrive as one JSON message: allow big ones (a 10,000-particle cloth is ~4 MB).
     config = uvicorn.Config(app, log_level="warning", ws_per_message_deflate=False,
@@ -148,6 +155,21 @@ def _limits(args: argparse.Namespace) -> Limits:
             raise CliError(f"--memory-limit must be at least 256 MiB, got {args.memory_limit}")
         changes["memory_bytes"] = args.memory_limit << 20
     return Limits(**changes)  # type: ignore[arg-type]
+
+
+def _request_limits(args: argparse.Namespace) -> dict[str, int]:
+    """create_app's bounds on one request, from --max-body and --max-particles."""
+    from fosssim.cli.common import CliError
+    out: dict[str, int] = {}
+    if args.max_body is not None:
+        if not 1 <= args.max_body <= 4096:
+            raise CliError(f"--max-body must be between 1 and 4096 MiB, got {args.max_body}")
+        out["max_body"] = args.max_body << 20
+    if args.max_particles is not None:
+        if args.max_particles < 1:
+            raise CliError(f"--max-particles must be at least 1, got {args.max_particles}")
+        out["max_particles"] = args.max_particles
+    return out
 
 
 def _report_sandbox() -> None:

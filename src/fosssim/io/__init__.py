@@ -9,13 +9,16 @@ from fosssim.scene import Problem, Scene, SceneError
 
 if TYPE_CHECKING:
     from fosssim.catalogue import Catalogue
+    from fosssim.kinds.fluids.scene import FluidScene
 
 __all__ = ["load_scene", "save_scene"]
 
 
 def load_scene(path: str | Path, warn=None,  # type: ignore[no-untyped-def]
-               catalogue: Catalogue | None = None) -> Scene:
+               catalogue: Catalogue | None = None) -> Scene | FluidScene:
     """Read a scene by its extension: ``.json`` as JSON, anything else as FOSSSim XML.
+
+    A stable-fluids scene (``<simtype type="stable-fluids">``) is a ``FluidScene``.
 
     Its force types and integrator are looked up in ``catalogue`` (default:
     ``fosssim.catalogue.default()``).
@@ -28,7 +31,7 @@ def load_scene(path: str | Path, warn=None,  # type: ignore[no-untyped-def]
     return sxml.read_scene(p, warn, catalogue)
 
 
-def save_scene(scene: Scene, path: str | Path) -> None:
+def save_scene(scene: Scene | FluidScene, path: str | Path) -> None:
     """Write a scene by its extension (``.json`` or ``.xml``), atomically."""
     from fosssim.io import json as sjson
     from fosssim.io import xml as sxml

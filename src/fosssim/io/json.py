@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pydantic import ValidationError
 
@@ -16,15 +16,22 @@ from fosssim import catalogue as cat
 from fosssim.catalogue import Catalogue
 from fosssim.scene import ForceSpec, Problem, Scene, SceneError, check
 
+# Imported here, not where used: the sandbox's workers import their modules before they
+# lose the file system.
+from fosssim.kinds.fluids import json as fluid_json
+
+if TYPE_CHECKING:
+    from fosssim.kinds.fluids.scene import FluidScene
+
 __all__ = ["scene_to_json", "scene_to_dict", "parse_scene_json", "scene_from_dict",
            "read_scene_json", "write_scene_json"]
 
 
-def scene_to_dict(scene: Scene) -> dict[str, Any]:
+def scene_to_dict(scene: Scene | FluidScene) -> dict[str, Any]:
     return scene.model_dump(mode="json")
 
 
-def scene_to_json(scene: Scene, indent: int | None = 1) -> str:
+def scene_to_json(scene: Scene | FluidScene, indent: int | None = 1) -> str:
     return json.dumps(scene_to_dict(scene), indent=indent)
 
 
@@ -48,12 +55,17 @@ def _problem_from_pydantic(err: dict[str, Any], file: str | None) -> Problem:
 
 
 def scene_from_dict(data: Any, file: str | None = None,
-                    catalogue: Catalogue | None = None) -> Scene:
-    """Validate a JSON-decoded scene; raise :class:`SceneError` with every problem."""
+                    catalogue: Catalogue | None = None) -> Scene | FluidScene:
+    """Validate a JSON-decoded scene; raise :class:`SceneError` with every problem.
+
+    ``"simtype": "stable-fluids"`` makes it a fluid scene (``FluidScene``).
+    """
     if not isinstance(data, dict):
         raise SceneError(Problem("scene", None, None,
                                  f"a scene must be a JSON object, got {type(data).__name__}",
                                  file=file))
+    if data.get("simtype") == "stable-fluids":  # the kinds are chosen by simtype
+        return fluid_json.fluid_scene_from_dict(data, file)
     try:
         scene = Scene.model_validate(data)
     except ValidationError as exc:
@@ -76,16 +88,27 @@ def _with_defaults(f: ForceSpec, scene: Scene, known: Catalogue) -> ForceSpec:
 
 
 def parse_scene_json(text: str, file: str | None = None,
-                     catalogue: Catalogue | None = None) -> Scene:
+                     catalogue: Catalogue | None = None) -> Scene | FluidScene:
+    return scene_from_dict(load_json(text, file), file, catalogue)
+
+
+def load_json(text: str, file: str | None = None) -> Any:
+    """``json.loads`` with every failure a located SceneError, never an exception of its own."""
     try:
-        data = json.loads(text)
+        return json.loads(text)
     except json.JSONDecodeError as exc:
         raise SceneError(Problem("scene", None, None, f"malformed JSON: {exc.msg}",
                                  line=exc.lineno, file=file)) from None
-    return scene_from_dict(data, file, catalogue)
+    except RecursionError:
+        # json's parser recurses once per nesting level; no scene is nested more than a few.
+        raise SceneError(Problem("scene", None, None, "malformed JSON: nested too deeply "
+                                 "(a scene is a few levels deep)", file=file)) from None
+    except ValueError as exc:  # e.g. an integer of more digits than Python converts
+        raise SceneError(Problem("scene", None, None, f"malformed JSON: {exc}",
+                                 file=file)) from None
 
 
-def read_scene_json(path: str | Path, catalogue: Catalogue | None = None) -> Scene:
+def read_scene_json(path: str | Path, catalogue: Catalogue | None = None) -> Scene | FluidScene:
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -95,6 +118,6 @@ def read_scene_json(path: str | Path, catalogue: Catalogue | None = None) -> Sce
     return parse_scene_json(text, str(path), catalogue)
 
 
-def write_scene_json(scene: Scene, path: str | Path) -> None:
+def write_scene_json(scene: Scene | FluidScene, path: str | Path) -> None:
     from fosssim.io.files import write_atomic
     write_atomic(Path(path), (scene_to_json(scene) + "\n").encode("utf-8"))

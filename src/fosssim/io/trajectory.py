@@ -70,10 +70,11 @@ class BinWriter:
         self.with_impulses = with_impulses
 
     def write(self, x: FloatArray, v: FloatArray, impulses: list[Impulse] | None = None) -> None:
-        self.f.write(np.asarray(x, dtype="<f8").tobytes())
-        self.f.write(np.asarray(v, dtype="<f8").tobytes())
+        # One write a frame: an interrupt (Ctrl-C) between writes cannot leave half a frame.
+        parts = [np.asarray(x, dtype="<f8").tobytes(), np.asarray(v, dtype="<f8").tobytes()]
         if self.with_impulses:
-            self.f.write(_impulses_bytes(impulses or []))
+            parts.append(_impulses_bytes(impulses or []))
+        self.f.write(b"".join(parts))
 
 
 def write_bin(path: str | Path, x: FloatArray, v: FloatArray,

@@ -14,7 +14,7 @@ import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fosssim import catalogue as cat
 from fosssim.catalogue import Catalogue
@@ -22,7 +22,14 @@ from fosssim.scene import (Collision, Color, Edge, ForceSpec, Halfplane,
                            IndexedColor, Integrator, Particle, ParticlePath, Problem, Scene,
                            SceneError, Viewport, check)
 
-__all__ = ["read_scene", "parse_scene", "write_scene", "scene_to_xml"]
+# Imported here, not where used: the sandbox's workers import their modules before they
+# lose the file system.
+from fosssim.kinds.fluids import xml as fluid_xml
+
+if TYPE_CHECKING:
+    from fosssim.kinds.fluids.scene import FluidScene
+
+__all__ = ["read_scene", "parse_scene", "write_scene", "scene_to_xml", "update_xml"]
 
 Warn = Callable[[str], None]
 
@@ -36,6 +43,9 @@ class Element:
     line: int
     attrs: dict[str, str] = field(default_factory=dict)
     attr_lines: dict[str, int] = field(default_factory=dict)
+    start: int = 0  # the tag's text is text[start:end]; closed is False for <x ...> (not />)
+    end: int = 0
+    closed: bool = True
 
 
 _NAME = re.compile(r"[A-Za-z_][\w.\-:]*")
@@ -120,13 +130,15 @@ class _Tokens:
         m = _NAME.match(text, lt + 1)
         if m is None:
             raise self.fail(lt, "'<' is not followed by an element name")
-        elem = Element(m.group(0), self.line(lt))
+        elem = Element(m.group(0), self.line(lt), start=lt)
         pos = m.end()
         while True:
             pos = _SPACE.match(text, pos).end()  # type: ignore[union-attr]
             if text.startswith("/>", pos):
+                elem.end = pos + 2
                 return elem, pos + 2, True
             if text.startswith(">", pos):
+                elem.end, elem.closed = pos + 1, False
                 return elem, pos + 1, False
             if pos >= len(text):
                 raise self.fail(lt, f"<{elem.name}> is never closed with '>' or '/>'")
@@ -147,12 +159,42 @@ class _Tokens:
 # reading attributes
 
 
+class _Warnings:
+    """Warnings said once per kind: the first with its line, then how many more there were.
+
+    A file with 200,000 unknown elements gets one line about them, not 200,000.
+    """
+
+    def __init__(self, file: str, warn: Warn):
+        self.prefix = f"{file}:"
+        self.out = warn
+        self.kinds: dict[str, list[Any]] = {}  # text without location -> [first, count, last line]
+
+    def add(self, msg: str) -> None:
+        line, text = "", msg
+        if msg.startswith(self.prefix):
+            line, _, text = msg[len(self.prefix):].partition(": ")
+        seen = self.kinds.get(text)
+        if seen is None:
+            self.kinds[text] = [msg, 1, line]
+        else:
+            seen[1] += 1
+            seen[2] = line
+
+    def flush(self) -> None:
+        for first, count, last in self.kinds.values():
+            more = "" if count == 1 else f" (and {count - 1:,} more like it, the last at line {last})"
+            self.out(first + more)
+        self.kinds.clear()
+
+
 class _Reader:
     def __init__(self, file: str, warn: Warn | None, catalogue: Catalogue):
         self.file = file
         self.catalogue = catalogue
         self.problems: list[Problem] = []
-        self.warn = warn or (lambda msg: None)
+        self.warnings = _Warnings(file, warn or (lambda msg: None))
+        self.warn = self.warnings.add
         self.counters: dict[str, int] = {}
         # (kind, index) -> element, to put line numbers on problems found later
         self.where: dict[tuple[str, int | None], Element] = {}
@@ -178,13 +220,9 @@ class _Reader:
                 self.problem(e, k, name, "required attribute is missing")
                 return math.nan
             return default
-        try:
-            value = float(raw.strip())
-        except ValueError:
-            self.problem(e, k, name, f"expected a number, got '{raw}'")
-            return math.nan
-        if not math.isfinite(value):
-            self.problem(e, k, name, f"expected a finite number, got '{raw}'")
+        value, reason = read_number(raw)
+        if reason:
+            self.problem(e, k, name, reason)
         return value
 
     def integer(self, e: Element, k: int | None, name: str, default: int | None = None) -> int:
@@ -192,7 +230,7 @@ class _Reader:
         if raw is None and default is not None:
             return default
         value = self.number(e, k, name)
-        if math.isnan(value):
+        if not math.isfinite(value):  # already reported; int() of it would overflow
             return -1
         if value != int(value):
             self.problem(e, k, name, f"expected a whole number, got '{raw}'")
@@ -222,6 +260,34 @@ class _Reader:
         return raw.strip()
 
 
+# A number as the original's C++ reads one: ASCII digits, an optional sign, point and
+# exponent. Python's float() also takes '1_000', full-width digits, 'infinity' and 'nan';
+# those are refused here with the reason, so a scene means the same in both programs.
+_DECIMAL = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+_MAX_NUMBER_TEXT = 400
+
+
+def read_number(raw: str) -> tuple[float, str]:
+    """(value, "") for a finite decimal number, else (NaN, the reason it is refused)."""
+    text = raw.strip()
+    shown = raw if len(raw) <= 40 else raw[:40] + "..."
+    if len(text) > _MAX_NUMBER_TEXT:
+        return math.nan, f"expected a number, got {len(text)} characters ('{shown}')"
+    if _DECIMAL.fullmatch(text) is None:
+        if text.lower().lstrip("+-") in ("inf", "infinity", "nan"):
+            return math.nan, f"expected a finite number, got '{raw}'"
+        if "_" in text:
+            return math.nan, f"expected a number, got '{shown}' (no '_' between digits)"
+        if not text.isascii():
+            return math.nan, (f"expected a number, got '{shown}' (only the ASCII digits 0-9, "
+                              "sign, '.' and exponent)")
+        return math.nan, f"expected a number, got '{shown}'"
+    value = float(text)
+    if not math.isfinite(value):
+        return math.nan, f"expected a finite number, got '{shown}' (too large for a float64)"
+    return value, ""
+
+
 def _rgb(r: _Reader, e: Element, k: int | None) -> dict[str, float]:
     return {c: r.number(e, k, c) for c in ("r", "g", "b")}
 
@@ -232,10 +298,11 @@ _SINGLETONS = ("duration", "integrator", "maxsimfreq", "description", "viewport"
 
 
 def parse_scene(text: str, file: str = "<string>", warn: Warn | None = None,
-                catalogue: Catalogue | None = None) -> Scene:
+                catalogue: Catalogue | None = None) -> Scene | FluidScene:
     """Parse scene XML text; raise :class:`SceneError` naming every problem found.
 
     Force elements are those of ``catalogue`` (default: ``fosssim.catalogue.default()``).
+    A ``<simtype type="stable-fluids">`` document is a fluid scene (``FluidScene``).
     """
     known = catalogue if catalogue is not None else cat.default()
     root, children = _Tokens(text, file).elements()
@@ -243,7 +310,18 @@ def parse_scene(text: str, file: str = "<string>", warn: Warn | None = None,
         raise SceneError(Problem(root.name, None, None,
                                  f"the root element must be <scene>, got <{root.name}>",
                                  line=root.line, file=file))
+    if fluid_xml.is_fluid_document(children):  # the kinds are chosen by <simtype>
+        return fluid_xml.parse_fluid_scene(root, children, file, warn)
     r = _Reader(file, warn, known)
+    try:
+        return _read_children(r, root, children, file, known)
+    finally:
+        r.warnings.flush()
+
+
+def _read_children(r: _Reader, root: Element, children: list[Element], file: str,
+                   known: Catalogue) -> Scene:
+    """The scene the root's children describe; SceneError with every problem found."""
     data: dict[str, Any] = {"particles": [], "edges": [], "halfplanes": [], "forces": [],
                             "particlecolors": [], "edgecolors": [], "halfplanecolors": [],
                             "particlepaths": [], "tags": []}
@@ -285,7 +363,11 @@ def parse_scene(text: str, file: str = "<string>", warn: Warn | None = None,
             forces.append((e, r.index(e)))  # type: ignore[arg-type]
         else:
             theme = next((t for p, t in _OTHER_THEME_PREFIXES.items() if name.startswith(p)), None)
-            if theme is not None:
+            if theme == "fluid":
+                r.index(e)
+                r.problem(e, None, None, f"<{name}> belongs to stable-fluids scenes "
+                          '(<simtype type="stable-fluids"/>), not to a particle system')
+            elif theme is not None:
                 r.index(e)
                 r.problem(e, None, None, f"<{name}> belongs to {theme} scenes, "
                           "which are not supported yet")
@@ -365,7 +447,7 @@ def _locate(r: _Reader, p: Problem) -> Problem:
 
 
 def read_scene(path: str | Path, warn: Warn | None = None,
-               catalogue: Catalogue | None = None) -> Scene:
+               catalogue: Catalogue | None = None) -> Scene | FluidScene:
     """Read a scene file; raise :class:`SceneError` (naming the file) on any problem."""
     path = Path(path)
     try:
@@ -401,8 +483,10 @@ def _tag(name: str, attrs: dict[str, Any]) -> str:
     return f"  <{name} {' '.join(parts)}/>"
 
 
-def scene_to_xml(scene: Scene) -> str:
+def scene_to_xml(scene: Scene | FluidScene) -> str:
     """The scene as FOSSSim XML; reading it back gives an equal Scene."""
+    if scene.simtype == "stable-fluids":
+        return fluid_xml.fluid_scene_to_xml(scene)  # type: ignore[arg-type]
     out = ["<scene>"]
     if scene.description:
         out.append(_tag("description", {"text": scene.description}))
@@ -437,7 +521,131 @@ def scene_to_xml(scene: Scene) -> str:
     return "\n".join(out) + "\n"
 
 
-def write_scene(scene: Scene, path: str | Path) -> None:
+def write_scene(scene: Scene | FluidScene, path: str | Path) -> None:
     """Write atomically: a failure leaves any existing file as it was."""
     from fosssim.io.files import write_atomic
     write_atomic(Path(path), scene_to_xml(scene).encode("utf-8"))
+
+
+# --------------------------------------------------------------------------------------
+# rewriting a file in place
+
+
+_LISTS = {"particle": "particles", "edge": "edges", "halfplane": "halfplanes",
+          "particlecolor": "particlecolors", "edgecolor": "edgecolors",
+          "halfplanecolor": "halfplanecolors", "particlepath": "particlepaths"}
+
+
+def _singleton_attrs(scene: Scene, name: str) -> dict[str, Any] | None:
+    """The attributes ``scene_to_xml`` writes for a singleton element; None: none is written."""
+    if name == "duration":
+        return {"time": scene.duration}
+    if name == "integrator":
+        return {"type": scene.integrator.type, "dt": scene.integrator.dt}
+    if name == "maxsimfreq":
+        return {"max": scene.maxsimfreq}
+    if name == "description":
+        return {"text": scene.description} if scene.description else None
+    if name == "simtype":
+        return {"type": scene.simtype} if scene.simtype != "particle-system" else None
+    if name == "collisiondetection":
+        return {"type": scene.collisiondetection} if scene.collisiondetection != "allpairs" else None
+    value = getattr(scene, name, None)
+    return value.model_dump() if value is not None else None
+
+
+def _item_tag(name: str, item: Any) -> str:
+    if name == "particle":
+        return _tag(name, {"m": item.m, "px": item.px, "py": item.py, "vx": item.vx,
+                           "vy": item.vy, "fixed": item.fixed, "radius": item.radius})
+    if isinstance(item, ForceSpec):
+        return _tag(item.type, item.params)
+    return _tag(name, item.model_dump())
+
+
+def update_xml(old_text: str, scene: Scene, catalogue: Catalogue | None = None) -> str:
+    """``scene`` as XML, written over ``old_text`` (the file it replaces) with the least change.
+
+    Elements whose part of the scene did not change keep their text as it was (spacing,
+    attribute order, number spellings), and so do comments and everything between
+    elements; changed ones are rewritten, new ones added after the last of their kind,
+    removed ones dropped. When the old text cannot be matched to the scene element by
+    element (it does not read, or holds elements inside others), or the result would not
+    read back as ``scene``, the whole scene is written afresh (``scene_to_xml``).
+    """
+    try:
+        return _update(old_text, scene, catalogue)
+    except SceneError:
+        return scene_to_xml(scene)
+
+
+def _update(old_text: str, scene: Scene, catalogue: Catalogue | None) -> str:
+    from fosssim.io.json import scene_to_dict
+    known = catalogue if catalogue is not None else cat.default()
+    old = parse_scene(old_text, catalogue=known)
+    root, children = _Tokens(old_text, "<old>").elements()
+    if not all(e.closed for e in children):
+        return scene_to_xml(scene)
+    edits: list[tuple[int, int, str]] = []  # (start, end, replacement) in old_text
+    by_kind: dict[str, list[Element]] = {}
+    forces: list[Element] = []
+    for e in children:
+        if known.force_class(e.name) is not None:
+            forces.append(e)
+        else:
+            by_kind.setdefault(e.name, []).append(e)
+    for name in _SINGLETONS:
+        elems = by_kind.get(name, [])
+        attrs = _singleton_attrs(scene, name)
+        if _singleton_attrs(old, name) == attrs:  # unchanged, whether written or a default
+            continue
+        if elems:
+            edits.append((elems[0].start, elems[0].end, "" if attrs is None else _tag(name, attrs).strip()))
+        elif attrs is not None:
+            edits.append(_insert_after(old_text, children[0] if children else None, root,
+                                       _tag(name, attrs)))
+    for name, attr in _LISTS.items():
+        # a kind the file lacks is added after its last element
+        _list_edits(old_text, root, by_kind.get(name, []) or children[-1:],
+                    getattr(old, attr), getattr(scene, attr), name, edits, bool(by_kind.get(name)))
+    _list_edits(old_text, root, forces or children[-1:], old.forces, scene.forces, "", edits,
+                bool(forces))
+    text = old_text
+    for start, end, new in sorted(edits, key=lambda e: (e[0], e[1]), reverse=True):
+        text = text[:start] + new + text[end:]
+    if scene_to_dict(parse_scene(text, catalogue=known)) != scene_to_dict(scene):
+        return scene_to_xml(scene)
+    return text
+
+
+def _list_edits(text: str, root: Element, elems: list[Element], old: list[Any], new: list[Any],
+                name: str, edits: list[tuple[int, int, str]], own: bool) -> None:
+    """Edits turning the elements of one list (``old``, at ``elems``) into ``new``."""
+    mine = elems if own else []
+    for k, item in enumerate(new):
+        tag = _item_tag(name, item)
+        if k < len(mine):
+            if k >= len(old) or old[k] != item:
+                edits.append((mine[k].start, mine[k].end, tag.strip()))
+        else:
+            anchor = mine[-1] if mine else (elems[-1] if elems else None)
+            start, end, extra = _insert_after(text, anchor, root, tag)
+            edits.append((start, end, extra))
+    for e in mine[len(new):]:
+        edits.append(_remove_line(text, e))
+
+
+def _insert_after(text: str, anchor: Element | None, root: Element, tag: str) -> tuple[int, int, str]:
+    """An edit putting ``tag`` on a line of its own after ``anchor`` (or after <scene>)."""
+    at = anchor.end if anchor is not None else root.end
+    return at, at, "\n" + tag
+
+
+def _remove_line(text: str, e: Element) -> tuple[int, int, str]:
+    """An edit dropping element ``e``, and its line when nothing else is on it."""
+    line_start = text.rfind("\n", 0, e.start) + 1
+    line_end = text.find("\n", e.end)
+    line_end = len(text) if line_end < 0 else line_end
+    if not text[line_start:e.start].strip() and not text[e.end:line_end].strip():
+        return line_start, min(line_end + 1, len(text)), ""
+    return e.start, e.end, ""

@@ -45,26 +45,31 @@ def _shifted(points: list[tuple[float, float]], req: MeshRequest) -> list[tuple[
     return [(x + req.cx, y + req.cy) for x, y in points]
 
 
-def body_scene(req: MeshRequest) -> Scene:
-    """The elastic body the request describes; SceneError (problems at fields) if it cannot be made."""
+def body_scene(req: MeshRequest, max_particles: int | None = None) -> Scene:
+    """The elastic body the request describes; SceneError (problems at fields) if it cannot be made.
+
+    A body of more than ``max_particles`` (default ``mesh.MAX_PARTICLES``) is refused
+    before any work, at the field that sets its size.
+    """
     fixed = list(req.fixed) or None
     material = mesh.Material(youngsmodulus=req.youngsmodulus, poissonratio=req.poissonratio,
                              density=req.density)
+    limit = dict(max_particles=max_particles)
     try:
         if req.shape == "rectangle":
             return mesh.rectangle((req.width, req.height), (req.nx, req.ny), center=(req.cx, req.cy),
-                                  material=material, setup=_NO_GRAVITY, fixed=fixed)
+                                  material=material, setup=_NO_GRAVITY, fixed=fixed, **limit)
         if req.shape == "disc":
             return mesh.disc(req.radius, req.rings, center=(req.cx, req.cy), material=material,
-                             setup=_NO_GRAVITY, fixed=fixed)
+                             setup=_NO_GRAVITY, fixed=fixed, **limit)
         if req.shape == "polygon":
             return mesh.polygon(_shifted(req.points, req), req.spacing, material=material,
-                                setup=_NO_GRAVITY, fixed=fixed)
+                                setup=_NO_GRAVITY, fixed=fixed, **limit)
         if len(req.points) < 2:
             raise SceneError(_problem("points", "a rod needs at least 2 points (x, y)"))
         return mesh.rod(_shifted(req.points, req), stretch=req.stretch, bend=req.bend,
                         density=req.density, segments=req.segments, setup=_NO_GRAVITY,
-                        fixed=fixed)
+                        fixed=fixed, **limit)
     except SceneError as exc:
         raise SceneError([_problem(_FIELDS.get(p.attribute or "", p.attribute), p.message)
                           for p in exc.problems]) from None

@@ -18,10 +18,12 @@ from typing import Annotated, Any, Literal, Union
 from pydantic import BaseModel, ConfigDict, Field
 
 from fosssim.scene import Problem as CoreProblem
+from fosssim.kinds.fluids.scene import FluidScene
 from fosssim.scene import Scene
 
 __all__ = [
-    "WS_PATH", "FRAME_KIND_POSITIONS", "FRAME_HEADER_FORMAT", "FRAME_HEADER_BYTES",
+    "WS_PATH", "FRAME_KIND_POSITIONS", "FRAME_KIND_FLUID", "FLUID_LAYERS",
+    "FRAME_HEADER_FORMAT", "FRAME_HEADER_BYTES",
     "FRAME_OFFSETS", "STEPS_PER_FRAME_MAX", "RATE_MIN", "RATE_MAX", "RATE_DEFAULT",
     "STEP_COUNT_MAX", "MESH_SHAPES", "MESH_SIDES", "CODE_MAX_CHARS", "CODE_SUFFIX",
     "LIMIT_KINDS",
@@ -51,6 +53,8 @@ WS_PATH = "/ws"
 # float32 strain[T] right after the positions, at byte 48 + 8N: each triangle's
 # principal strain (``fosssim.forces.elastic_cst.triangle_strain``).
 FRAME_KIND_POSITIONS = 1
+FRAME_KIND_FLUID = 2   # stable fluids: the header, then float32 layers (kinds/fluids/frames.py)
+FLUID_LAYERS = ("dye", "u", "v", "pressure")
 FRAME_HEADER_FORMAT = "<IIddddd"
 FRAME_HEADER_BYTES = struct.calcsize(FRAME_HEADER_FORMAT)
 FRAME_OFFSETS = {
@@ -171,6 +175,8 @@ class SceneResponse(_Message):
 
     name: str
     scene: Scene
+    version: str | None = Field(None, description="of a workspace file: what it held when read "
+                                "(a hash of its bytes), to send back as a save's base_version")
 
 
 class ProblemsResponse(_Message):
@@ -197,10 +203,14 @@ class SaveRequest(_Message):
     overwrite: bool = Field(False, description="replace a file of that name; without it an "
                             "existing file is kept and the answer is 412")
     forces: list[ForceType] = Field(default_factory=list, description=_USER_FORCES)
+    base_version: str | None = Field(None, description="the version of the file the scene was "
+                                     "opened from: if the file has changed since, it is kept "
+                                     "and the answer is 409")
 
 
 class SaveResponse(_Message):
     name: str
+    version: str | None = Field(None, description="the saved file's version")
 
 
 class ParseRequest(_Message):
@@ -342,9 +352,24 @@ class CheckDerivativesMessage(_Message):
     id: int = Field(0, description="echoed in the answer (derivatives or code_error)")
 
 
+class PaintMessage(_Message):
+    """Stable fluids: add dye and push the fluid in a disc (fractions of the box, y down).
+
+    The amounts fall off linearly to the disc's edge; while paused, a frame answers.
+    """
+
+    type: Literal["paint"]
+    x: float = Field(ge=0, le=1)
+    y: float = Field(ge=0, le=1)
+    radius: float = Field(0.05, gt=0, le=1)
+    dye: float = Field(0.0, ge=-100, le=100, description="density added at the centre")
+    du: float = Field(0.0, ge=-1000, le=1000, description="velocity added, rightwards")
+    dv: float = Field(0.0, ge=-1000, le=1000, description="velocity added, downwards")
+
+
 ClientMessage = Annotated[
     Union[LoadMessage, PlayMessage, PauseMessage, StepMessage, ResetMessage, SpeedMessage,
-          RateMessage, CodeMessage, CheckDerivativesMessage],
+          RateMessage, CodeMessage, CheckDerivativesMessage, PaintMessage],
     Field(discriminator="type"),
 ]
 
@@ -366,6 +391,16 @@ class LoadedMessage(_Message):
         default_factory=list,
         description="particles of each constant strain triangle, in the order of the "
                     "strain values appended to every frame")
+
+
+class FluidLoadedMessage(_Message):
+    """A stable-fluids scene was loaded: frame 0 (kind FRAME_KIND_FLUID) follows."""
+
+    type: Literal["fluid_loaded"] = "fluid_loaded"
+    scene: FluidScene
+    n: int = Field(description="cells per side; frames carry N x N values per layer")
+    dt: float
+    num_steps: int = Field(description="steps of the scene's duration")
 
 
 class ProblemsMessage(_Message):
@@ -464,7 +499,7 @@ class DerivativesMessage(_Message):
 
 ServerMessage = Annotated[
     Union[LoadedMessage, ProblemsMessage, StateMessage, ErrorMessage, CodeLoadedMessage,
-          CodeErrorMessage, OutputMessage, DerivativesMessage],
+          CodeErrorMessage, OutputMessage, DerivativesMessage, FluidLoadedMessage],
     Field(discriminator="type"),
 ]
 
@@ -474,19 +509,23 @@ SCHEMA_MODELS: list[type[BaseModel]] = [
     SceneResponse, ProblemsResponse, OpenRequest, SaveRequest, SaveResponse, ParseRequest, ParseResponse,
     ExportRequest, CodeFilesResponse, CodeFile, MeshRequest, MeshResponse,
     LoadMessage, PlayMessage, PauseMessage, StepMessage, ResetMessage, SpeedMessage, RateMessage,
-    CodeMessage, CheckDerivativesMessage,
-    LoadedMessage, ProblemsMessage, StateMessage, ErrorMessage, TracebackEntry, CodeProblem,
+    CodeMessage, CheckDerivativesMessage, PaintMessage,
+    LoadedMessage, FluidLoadedMessage, ProblemsMessage, StateMessage, ErrorMessage, TracebackEntry, CodeProblem,
     CodeLoadedMessage, CodeErrorMessage, OutputMessage, DerivativeProblem, DerivativesMessage,
 ]
 SCHEMA_UNIONS: dict[str, list[type[BaseModel]]] = {
     "ClientMessage": [LoadMessage, PlayMessage, PauseMessage, StepMessage, ResetMessage,
-                      SpeedMessage, RateMessage, CodeMessage, CheckDerivativesMessage],
+                      SpeedMessage, RateMessage, CodeMessage, CheckDerivativesMessage,
+                      PaintMessage],
     "ServerMessage": [LoadedMessage, ProblemsMessage, StateMessage, ErrorMessage,
-                      CodeLoadedMessage, CodeErrorMessage, OutputMessage, DerivativesMessage],
+                      CodeLoadedMessage, CodeErrorMessage, OutputMessage, DerivativesMessage,
+                      FluidLoadedMessage],
 }
 SCHEMA_CONSTANTS: dict[str, Any] = {
     "WS_PATH": WS_PATH,
     "FRAME_KIND_POSITIONS": FRAME_KIND_POSITIONS,
+    "FRAME_KIND_FLUID": FRAME_KIND_FLUID,
+    "FLUID_LAYERS": list(FLUID_LAYERS),
     "FRAME_HEADER_BYTES": FRAME_HEADER_BYTES,
     "FRAME_OFFSETS": FRAME_OFFSETS,
     "STEPS_PER_FRAME_MAX": STEPS_PER_FRAME_MAX,

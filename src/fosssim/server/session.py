@@ -33,8 +33,10 @@ from pydantic import TypeAdapter, ValidationError
 from fosssim.catalogue import Catalogue
 from fosssim.io.json import scene_from_dict
 from fosssim.sandbox import CodeFailed, SandboxRun, WorkerPool
+from fosssim.kinds.fluids.scene import FluidScene
 from fosssim.scene import Scene, SceneError
 from fosssim.server import protocol as P
+from fosssim.server.fluid_stepping import FluidStepper
 from fosssim.server.stepping import LocalStepper, SimulationFailed, Stepper
 
 __all__ = ["Session"]
@@ -128,6 +130,8 @@ class Session:
                 await self._on_code(msg)
             case P.CheckDerivativesMessage():
                 await self._on_check_derivatives(msg)
+            case P.PaintMessage():
+                await self._on_paint(msg)
             case _:
                 assert_never(msg)
 
@@ -151,8 +155,10 @@ class Session:
     def _make_stepper(self, data: dict[str, Any], code: SandboxRun | None) -> tuple[Stepper, Scene]:
         """(In the session's thread.) A stepper for the scene: in the worker of the user's code
         if there is one, else here; SceneError for a scene that cannot run."""
-        if code is None:
+        if code is None or data.get("simtype") == "stable-fluids":
             scene = scene_from_dict(data, catalogue=self.catalogue)
+            if isinstance(scene, FluidScene):  # fluids take no user code: always run here
+                return FluidStepper(scene), scene  # type: ignore[return-value]
             return LocalStepper(scene, self.catalogue), scene
         reply = code.load_scene(data)
         # What the worker read, with the user's types; pydantic checks its shape only.
@@ -167,9 +173,13 @@ class Session:
         """Tell the page what now runs: ``loaded``, frame 0 (or the current one), ``state``."""
         stepper, scene = self.stepper, self.scene
         assert stepper is not None and scene is not None
-        await self.send(P.LoadedMessage(
-            scene=scene, n=stepper.n, dt=stepper.dt, num_steps=stepper.num_steps,
-            edges=[(e.i, e.j) for e in scene.edges], triangles=stepper.triangles))
+        if isinstance(stepper, FluidStepper):
+            await self.send(P.FluidLoadedMessage(scene=stepper.scene, n=stepper.n, dt=stepper.dt,
+                                                 num_steps=stepper.num_steps))
+        else:
+            await self.send(P.LoadedMessage(
+                scene=scene, n=stepper.n, dt=stepper.dt, num_steps=stepper.num_steps,
+                edges=[(e.i, e.j) for e in scene.edges], triangles=stepper.triangles))
         try:
             frame = await self._in_worker(stepper.frame)
         except CodeFailed as exc:
@@ -232,8 +242,27 @@ class Session:
         if old is not None and old is not self.stepper:
             old.close()
 
+    async def _on_paint(self, msg: P.PaintMessage) -> None:
+        """Dye and a push into the fluid; while paused a frame shows it at once."""
+        stepper = self.stepper
+        if not isinstance(stepper, FluidStepper):
+            await self._error("paint is for stable-fluids scenes; this scene is not one")
+            return
+
+        def paint() -> bytes | None:
+            stepper.paint(msg.x, msg.y, msg.radius, msg.dye, msg.du, msg.dv)
+            return None if self.playing else stepper.frame()
+
+        frame = await self._in_worker(paint)  # between two batches of steps, never during one
+        if frame is not None:
+            await self._send_frames([frame])
+
     async def _on_check_derivatives(self, msg: P.CheckDerivativesMessage) -> None:
         if not await self._need_scene():
+            return
+        if isinstance(self.stepper, FluidStepper):
+            await self._error("derivative checks are for the forces of particle systems; "
+                              "this is a stable-fluids scene")
             return
         await self._stop_activity()
         await self._state()

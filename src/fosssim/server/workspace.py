@@ -11,6 +11,7 @@ no request can read or write anything else on the machine.
 
 from __future__ import annotations
 
+import hashlib
 import os
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -26,6 +27,10 @@ __all__ = ["Workspace", "WorkspaceError", "SCENE_SUFFIXES", "CODE_SUFFIXES"]
 SCENE_SUFFIXES = (".xml", ".json")
 CODE_SUFFIXES = (".py",)
 _MAX_LISTED = 5000
+# The usual limits of Linux file systems: a part of a path (NAME_MAX), and a whole name
+# far inside PATH_MAX once the folder's own path is put in front of it.
+MAX_PART = 255
+MAX_NAME = 1024
 _SKIP_DIRS = {"node_modules", "__pycache__"}
 
 
@@ -65,7 +70,14 @@ class Workspace:
         if not name or "\\" in name or "\0" in name or name.startswith("/"):
             raise WorkspaceError(f"'{name}' is not a {what} name: expected a relative path "
                                  f"like '{example}'")
+        if len(name) > MAX_NAME:
+            raise WorkspaceError(f"'{name[:40]}...' is not a {what} name: it has {len(name)} "
+                                 f"characters; at most {MAX_NAME} are allowed")
         parts = name.split("/")
+        long = next((p for p in parts if len(p.encode("utf-8", "surrogatepass")) > MAX_PART), None)
+        if long is not None:
+            raise WorkspaceError(f"'{long[:40]}...' is not a {what} name: a file or folder name "
+                                 f"is at most {MAX_PART} bytes (UTF-8) long")
         if any(p in ("", ".", "..") or p.startswith(".") for p in parts):
             raise WorkspaceError(f"'{name}' is not a {what} name: no empty, '.', '..' or hidden "
                                  "parts are allowed")
@@ -73,10 +85,21 @@ class Workspace:
             raise WorkspaceError(f"'{name}' is not a {what} name: it must end in "
                                  + " or ".join(suffixes))
         p = self.root.joinpath(*parts)
-        resolved = p.resolve()
+        try:
+            resolved = p.resolve()
+        except (OSError, RuntimeError) as exc:  # a loop of links, a name the system refuses
+            raise WorkspaceError(f"'{name}' cannot be used as a {what} name: "
+                                 f"{getattr(exc, 'strerror', None) or exc}") from None
         if self.root not in resolved.parents:
             raise WorkspaceError(f"'{name}' is outside the workspace folder")
         return p
+
+    def version(self, name: str) -> str | None:
+        """What the file holds now, as a short hash of its bytes; None if there is none."""
+        try:
+            return hashlib.sha256(self.path(name).read_bytes()).hexdigest()[:32]
+        except OSError:
+            return None
 
     def load(self, name: str, catalogue: Catalogue | None = None) -> Scene:
         p = self.path(name)
@@ -105,6 +128,18 @@ class Workspace:
         except OSError as exc:
             raise WorkspaceError(f"cannot write '{name}': {exc.strerror or exc}", 500) from None
 
+    @staticmethod
+    def _update_xml(p: Path, scene: Scene, catalogue: Catalogue | None) -> None:
+        from fosssim.io.files import write_atomic
+        from fosssim.io.xml import update_xml
+        try:
+            old = p.read_text(encoding="utf-8")
+        except UnicodeDecodeError:
+            old = p.read_bytes().decode("latin-1")
+        new = update_xml(old, scene, catalogue)
+        if new != old:
+            write_atomic(p, new.encode("utf-8"))
+
     def _may_write(self, name: str, p: Path, overwrite: bool) -> None:
         if not p.parent.is_dir():
             raise WorkspaceError(f"cannot save '{name}': the folder '{p.parent.relative_to(self.root)}' "
@@ -119,16 +154,26 @@ class Workspace:
             if not os.access(p, os.W_OK) or p.stat().st_mode & 0o222 == 0:
                 raise WorkspaceError(f"cannot save '{name}': the file is read-only; it was kept", 403)
 
-    def save(self, name: str, scene: Scene, *, overwrite: bool = True) -> None:
+    def save(self, name: str, scene: Scene, *, overwrite: bool = True,
+             base_version: str | None = None, catalogue: Catalogue | None = None) -> None:
         """Write ``scene`` to ``name`` (format by its suffix) via a temporary file and rename.
 
         An existing file is replaced only with ``overwrite`` (else WorkspaceError, status
-        412) and only when it is writable (else status 403): its permissions are kept.
+        412), only when it is writable (else status 403): its permissions are kept, and
+        with ``base_version`` only if it still holds that version (else status 409: it
+        changed on disk since it was opened). An XML file keeps its comments and the text
+        of every element the new scene did not change.
         """
         p = self.path(name)
         self._may_write(name, p, overwrite)
+        if base_version is not None and p.exists() and self.version(name) != base_version:
+            raise WorkspaceError(f"'{name}' has changed on disk since it was opened; it was "
+                                 "kept (save again to replace it)", 409)
         try:
-            save_scene(scene, p)
+            if p.suffix.lower() == ".xml" and p.is_file():
+                self._update_xml(p, scene, catalogue)
+            else:
+                save_scene(scene, p)
         except OSError as exc:
             raise SceneError(Problem("scene", None, None,
                                      f"cannot write '{name}': {exc.strerror or exc}")) from None

@@ -4,7 +4,7 @@
  * lives on the server) and gets files to download from /api/export.
  */
 
-import type { ExportRequest, ForceType, ParseRequest, Problem, SaveRequest, Scene } from "../protocol";
+import type { ExportRequest, ForceType, ParseRequest, Problem, SaveRequest, SaveResponse, Scene } from "../protocol";
 
 export type Format = "xml" | "json";
 
@@ -92,15 +92,20 @@ export async function exportText(scene: Scene, format: Format, forces: ForceType
 
 /** Status of a save refused because the file exists and `overwrite` was not set. */
 export const SAVE_EXISTS = 412;
+/** Status of a save refused because the file changed on disk since its `baseVersion`. */
+export const SAVE_CHANGED = 409;
 
-/** Save into the workspace as `name`; an existing file is replaced only with `overwrite`. */
-export async function saveToWorkspace(name: string, scene: Scene, format: Format, overwrite: boolean, forces: ForceType[] = []): Promise<string> {
+/**
+ * Save into the workspace as `name`; an existing file is replaced only with `overwrite`,
+ * and with a `baseVersion` only if it still holds that version (what was opened).
+ */
+export async function saveToWorkspace(name: string, scene: Scene, format: Format, overwrite: boolean, forces: ForceType[] = [], baseVersion: string | null = null): Promise<SaveResponse> {
   const bad = sceneNameProblem(name);
   if (bad) throw new ProblemsError([sceneProblem(bad)]);
-  const body: SaveRequest = { scene, format, overwrite, forces };
+  const body: SaveRequest = { scene, format, overwrite, forces, base_version: baseVersion };
   const response = await serverFetch(fileUrl("scenes", name), { method: "PUT", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
   if (!response.ok) throw await problemsOf(response);
-  return ((await response.json()) as { name: string }).name;
+  return (await response.json()) as SaveResponse;
 }
 
 /** The URL of a workspace file under `api/{root}/`, each part of its path encoded. */

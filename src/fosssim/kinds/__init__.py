@@ -1,0 +1,17 @@
+"""Kinds of simulation beside the particle system, one package each.
+
+A scene's ``<simtype type=...>`` chooses its kind. Particle systems (the
+course's Themes 1, 2 and 4) live in the top-level modules (``scene``,
+``system``, ``simulation``...); the other kinds are packages here, each with
+the same parts: a scene part (pydantic), a model compiled from it (static
+arrays and constants), a state, a pure ``step(model, state)``, read-outs, the
+course's trajectory format and its grading rule.
+
+- :mod:`fosssim.kinds.fluids`: stable fluids (Theme 5), ``simtype="stable-fluids"``.
+"""
+
+from __future__ import annotations
+
+__all__ = ["FLUIDS"]
+
+FLUIDS = "stable-fluids"
