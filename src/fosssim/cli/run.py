@@ -300,7 +300,7 @@ class _WriteFailed(Exception):
         super().__init__(exc.strerror or str(exc))
 
 
-class _Target:
+class AtomicOutput:
     """A trajectory written beside ``out`` under a temporary name, renamed over it at the end.
 
     Until then ``out``'s previous file is untouched: an interrupted run, a kill or a full
@@ -347,7 +347,7 @@ def _sink(scene: Scene, out: Path | None, n: int) -> Iterator[Callable[[State], 
     if out is None:
         yield lambda s: None
         return
-    target = _Target(out)
+    target = AtomicOutput(out)
     frames = 0
     try:
         with _writer(scene, target.tmp, n, binary=out.suffix.lower() == ".bin") as write:

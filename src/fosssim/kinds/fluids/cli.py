@@ -36,13 +36,14 @@ def run_fluid(args: argparse.Namespace, scene: FluidScene, out: Path | None) -> 
     sim = FluidSimulation(scene)
     e0 = sim.kinetic_energy()
     start = time.perf_counter()
+    from fosssim.cli.run import AtomicOutput
     f = None
     npz = None
-    if out is not None and out.suffix.lower() == ".bin":
-        try:
-            f = open(out, "wb")
-        except OSError as exc:
-            raise CliError(f"cannot write {out}: {exc.strerror}") from None
+    # Written under a temporary name and renamed at the end: an interrupted run leaves the
+    # previous file as it was (and what it wrote in OUT.partial).
+    target = AtomicOutput(out) if out is not None else None
+    if target is not None and out is not None and out.suffix.lower() == ".bin":
+        f = open(target.tmp, "wb")
         writer = FluidBinWriter(f, scene.diff, scene.visc)
         write = writer.write
     elif out is not None:
@@ -55,11 +56,23 @@ def run_fluid(args: argparse.Namespace, scene: FluidScene, out: Path | None) -> 
         with progress_bar(steps, Path(args.scene).name, not args.quiet) as tick:
             for state in sim.states(steps, tick):
                 write(state)
-    finally:
         if f is not None:
             f.close()
-        if npz is not None:
-            npz.save(out)  # type: ignore[arg-type]
+        if npz is not None and target is not None:
+            npz.save(target.tmp)
+    except (KeyboardInterrupt, OSError) as exc:
+        if f is not None:
+            f.close()
+        if target is not None:
+            partial = target.keep_partial()
+            print(f"fosssim: warning: {'interrupted' if isinstance(exc, KeyboardInterrupt) else exc}; "
+                  f"what was written is kept in {partial}; {out} was left as it was",
+                  file=sys.stderr)
+        if isinstance(exc, OSError):
+            raise CliError(f"the run stopped: cannot write {out}: {exc.strerror or exc}") from None
+        raise
+    if target is not None:
+        target.commit()
     wall = time.perf_counter() - start
     rate = steps / wall if wall > 0 else float("inf")
     parts = [f"{Path(args.scene).name}: {steps} steps of stable fluids ({scene.n}x{scene.n}, "
