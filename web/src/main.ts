@@ -138,6 +138,7 @@ class App {
       this.info = (await (await fetch("api/info")).json()) as InfoResponse;
       this.code.setInfo(this.info);
       $("#workspace").textContent = this.info.workspace ? `Workspace: ${this.info.workspace}` : "Built-in gallery";
+      $("#workspace").title = this.info.workspace ?? "";  // the whole path, where the bar cuts it
       ($("#save") as HTMLButtonElement).disabled = !this.info.workspace;
       ($("#save-as") as HTMLButtonElement).disabled = !this.info.workspace;
       const scenes = await this.refreshPicker(null);
