@@ -30,7 +30,7 @@ from fosssim.system import System
 K, G_ACC, DT = 500.0, -9.81, 1e-3
 
 
-def timed(step: Callable[[], None], min_seconds: float = 1.0, min_steps: int = 3) -> float:
+def timed(step: Callable[[], object], min_seconds: float = 1.0, min_steps: int = 3) -> float:
     """Steps per second: run ``step`` until both minimums are met (after one warm-up)."""
     step()
     n, start = 0, time.perf_counter()

@@ -19,19 +19,10 @@ from __future__ import annotations
 
 import argparse
 import time
-from collections.abc import Callable
+
+from bench_core import timed  # the same steps-per-second clock as the core benchmark
 
 from fosssim.kinds.fluids import DyeBlob, FluidScene, FluidSimulation
-
-
-def timed(step: Callable[[], object], min_seconds: float = 1.0, min_steps: int = 3) -> float:
-    """Steps per second: run ``step`` until both minimums are met (after one warm-up)."""
-    step()
-    n, start = 0, time.perf_counter()
-    while n < min_steps or time.perf_counter() - start < min_seconds:
-        step()
-        n += 1
-    return n / (time.perf_counter() - start)
 
 
 def main() -> None:

@@ -217,8 +217,6 @@ def register_integrator(*names: str) -> Callable[[IntegratorFn], IntegratorFn]:
     if not names or not all(isinstance(n, str) and n for n in names):
         raise ValueError("register_integrator needs the integrator's name(s), e.g. "
                          "@register_integrator(\"explicit-euler\")")
-    if len(names) == 1 and callable(names[0]):  # pragma: no cover - guarded above
-        raise TypeError("write @register_integrator(\"name\"), with the name")
 
     def deco(fn: IntegratorFn) -> IntegratorFn:
         _target().add_integrator(fn, *names)

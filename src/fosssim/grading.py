@@ -74,13 +74,20 @@ class GradeReport:
         ]
         if self.impulse_mismatches:
             lines.append(f"  FAIL impulses differ at {self.impulse_mismatches} steps")
-        lines.extend(f"  FAIL {n}" for n in self.notes)
-        if self.first_failing_step is not None:
-            lines.append(f"first failing step: {self.first_failing_step} "
-                         f"(from frame {self.first_failing_step} to "
-                         f"{self.first_failing_step + 1}): {self.failing_reason}")
-        lines.append("PASS" if self.passed else "FAIL")
+        lines += verdict_lines(self.notes, self.first_failing_step, self.failing_reason,
+                               self.passed)
         return "\n".join(lines)
+
+
+def verdict_lines(notes: list[str], first_failing_step: int | None, failing_reason: str,
+                  passed: bool) -> list[str]:
+    """The end of every kind's grading report: its notes, the first failing step, the verdict."""
+    lines = [f"  FAIL {n}" for n in notes]
+    if first_failing_step is not None:
+        lines.append(f"first failing step: {first_failing_step} (from frame "
+                     f"{first_failing_step} to {first_failing_step + 1}): {failing_reason}")
+    lines.append("PASS" if passed else "FAIL")
+    return lines
 
 
 def _impulses_differ(mine: list[Impulse], theirs: list[Impulse], compare_normals: bool,

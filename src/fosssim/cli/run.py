@@ -165,11 +165,7 @@ def _main(args: argparse.Namespace, out: Path | None) -> int:
         raise CliError("--code adds forces and integrators to particle systems; "
                        f"{args.scene} is a stable-fluids scene")
     code_path = Path(args.code)
-    try:
-        source = code_path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CliError(f"cannot read the code file {args.code}: "
-                       f"{getattr(exc, 'strerror', None) or exc}") from None
+    source = _read_text(code_path, "code file")
     try:
         if args.no_sandbox:
             return _run_trusted(args, source, code_path.name, out)
@@ -177,6 +173,15 @@ def _main(args: argparse.Namespace, out: Path | None) -> int:
     except CodeError as exc:
         report_code_error(exc.problem, code_path.name)
         return 1
+
+
+def _read_text(path: Path, what: str) -> str:
+    """A UTF-8 file's text; CliError naming ``what`` and the path when it cannot be read."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CliError(f"cannot read the {what} {path}: "
+                       f"{getattr(exc, 'strerror', None) or exc}") from None
 
 
 def _with_duration(scene: Scene, duration: float | None) -> Scene:
@@ -220,11 +225,7 @@ def _run_sandboxed(args: argparse.Namespace, source: str, filename: str,
     from fosssim.sandbox import CodeFailed, Limits, SandboxRun, WorkerPool, describe
     from fosssim.scene import Scene
     path = Path(args.scene)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CliError(f"cannot read the scene file {args.scene}: "
-                       f"{getattr(exc, 'strerror', None) or exc}") from None
+    text = _read_text(path, "scene file")
     for m in describe()[1]:
         warn(f"sandbox without {m}")
     pool = WorkerPool(spare=0, limits=Limits(call_seconds=args.time_limit))

@@ -199,6 +199,15 @@ class _Reader:
         # (kind, index) -> element, to put line numbers on problems found later
         self.where: dict[tuple[str, int | None], Element] = {}
 
+    def first_of_its_kind(self, e: Element, seen: set[str]) -> bool:
+        """Whether ``e`` is the first element of its name (added to ``seen``); a second one
+        is ignored, as the original ignores it, with a warning."""
+        if e.name in seen:
+            self.warn(f"{self.file}:{e.line}: a second <{e.name}> is ignored; the first one counts")
+            return False
+        seen.add(e.name)
+        return True
+
     def index(self, e: Element, singleton: bool = False) -> int | None:
         if singleton:
             self.where[(e.name, None)] = e
@@ -330,11 +339,8 @@ def _read_children(r: _Reader, root: Element, children: list[Element], file: str
     for e in children:
         name = e.name
         if name in _SINGLETONS:
-            if name in seen:
-                r.warn(f"{file}:{e.line}: a second <{name}> is ignored; the first one counts")
-                continue
-            seen.add(name)
-            _read_singleton(r, e, data)
+            if r.first_of_its_kind(e, seen):
+                _read_singleton(r, e, data)
         elif name == "particle":
             k = r.index(e)
             data["particles"].append(Particle(

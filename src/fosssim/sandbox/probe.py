@@ -12,7 +12,7 @@ import os
 import shutil
 import subprocess
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 __all__ = ["Capabilities", "probe", "describe"]
 
@@ -26,7 +26,6 @@ class Capabilities:
     bwrap_problem: str = ""
     seccomp: bool = False
     seccomp_problem: str = ""
-    notes: tuple[str, ...] = field(default_factory=tuple)
 
 
 def _bwrap_works(path: str, root: bool) -> str:

@@ -104,8 +104,6 @@ def _audit(tmpdir_prefix: str) -> Any:
                                                        and not _writes(args)):
                 raise Refused("files", f"files: the code may only use files in its own "
                               f"temporary folder, and {path!r} is not there")
-        if event in ("ctypes.dlopen", "ctypes.cdata", "ctypes.dlsym"):
-            pass  # allowed: what it can reach is bounded by the kernel's layers
     return hook
 
 

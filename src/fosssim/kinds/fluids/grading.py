@@ -18,6 +18,7 @@ from types import ModuleType
 
 import numpy as np
 
+from fosssim.grading import verdict_lines
 from fosssim.kinds.fluids.model import FluidModel
 from fosssim.kinds.fluids.state import from_fields
 from fosssim.kinds.fluids.step import kernels, step
@@ -66,12 +67,8 @@ class FluidGradeReport:
         for f in _REPORTED:
             lines.append(f"  info {'accumulated ' + f:<22} {self.accumulated[f]:.6e}  "
                          f"(maximum {self.maximum[f]:.3e}; not graded)")
-        lines.extend(f"  FAIL {n}" for n in self.notes)
-        if self.first_failing_step is not None:
-            lines.append(f"first failing step: {self.first_failing_step} (from frame "
-                         f"{self.first_failing_step} to {self.first_failing_step + 1}): "
-                         f"{self.failing_reason}")
-        lines.append("PASS" if self.passed else "FAIL")
+        lines += verdict_lines(self.notes, self.first_failing_step, self.failing_reason,
+                               self.passed)
         return "\n".join(lines)
 
 

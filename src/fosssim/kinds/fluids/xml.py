@@ -78,12 +78,9 @@ def _read_children(r: _Reader, root: Element, children: list[Element], file: str
     for e in children:
         name = e.name
         if name in _SINGLETONS:
-            if name in seen:
-                r.warn(f"{file}:{e.line}: a second <{name}> is ignored; the first one counts")
-                continue
-            seen.add(name)
-            r.index(e, singleton=True)
-            _read_singleton(r, e, data)
+            if r.first_of_its_kind(e, seen):
+                r.index(e, singleton=True)
+                _read_singleton(r, e, data)
         elif name == "fluiddye":
             k = r.index(e)
             data["dye"].append(DyeBlob(x=r.number(e, k, "x"), y=r.number(e, k, "y"),
