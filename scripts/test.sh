@@ -17,6 +17,9 @@ command -v npm >/dev/null 2>&1 || missing+=(nodejs npm)
 # libseccomp is what the seccomp filter loads.
 command -v bwrap >/dev/null 2>&1 || missing+=(bubblewrap)
 ldconfig -p 2>/dev/null | grep -q libseccomp.so.2 || missing+=(libseccomp2)
+# CHOLMOD's headers and library, which scikit-sparse (the implicit integrators' sparse
+# Cholesky) builds against.
+[[ -f /usr/include/suitesparse/cholmod.h ]] || missing+=(libsuitesparse-dev)
 if ((${#missing[@]})); then
   if [[ "$(id -u)" -ne 0 ]]; then
     echo "scripts/test.sh: please install these Debian packages first: ${missing[*]}" >&2

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fosssim.grading import grade
+from fosssim.grading import completion_note, grade, nan_max, residual_row
 from fosssim.io.trajectory import Trajectory
 from fosssim.simulation import Simulation
 from helpers import spring_pair
@@ -60,3 +60,21 @@ def test_wrong_frame_count_fails_with_a_note() -> None:
     short = Trajectory(t.x[:50], t.v[:50])
     report = grade(Simulation(scene), short)
     assert not report.passed and "50 frames" in report.summary()
+
+
+def test_report_rows_of_every_kind() -> None:
+    """The report's lines the kinds share: the strict (< tol) and inclusive (<= tol)
+    rules, NaN failing both, and the note of a short file."""
+    assert residual_row("maximum u", 1e-10, 1e-10) == (
+        "  FAIL maximum u" + " " * 13 + " 1.000000e-10  (must be < 1e-10)")
+    assert residual_row("maximum X", 1e-8, 1e-8, strict=False, width=10).startswith(
+        "  ok   maximum X  1.000000e-08  (must be <= 1e-08)")
+    assert residual_row("M in the file", float("nan"), 1e-8, strict=False, width=18,
+                        what="largest difference; ").endswith(
+        "nan  (largest difference; must be <= 1e-08)")
+    assert residual_row("x", float("nan"), 1.0).startswith("  FAIL")
+    assert completion_note(11, 10) is None
+    assert completion_note(5, 10) == ("did not run to completion: 5 frames, the scene takes "
+                                      "10 steps (11 frames)")
+    assert nan_max(1.0, 2.0) == 2.0
+    assert np.isnan(nan_max(float("nan"), 2.0)) and np.isnan(nan_max(2.0, float("nan")))

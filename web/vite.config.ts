@@ -12,9 +12,11 @@ export default defineConfig({
     sourcemap: true,
     chunkSizeWarningLimit: 600,
     // The code editor (CodeMirror and its Python grammar) is a chunk of its own: it changes
-    // less often than the page, so browsers keep it cached across versions.
-    // Two pages: the particle workspace and the stable-fluids page.
-    rolldownOptions: { input: { main: "index.html", fluids: "fluids.html" }, output: { codeSplitting: { groups: [{ name: "codemirror", test: /node_modules[\\/](@codemirror|@lezer|codemirror|crelt|style-mod|w3c-keyname|@marijn)/ }] } } },
+    // less often than the page, so browsers keep it cached across versions. So are the
+    // exercises' instructions (markdown-it and its parts, KaTeX): the rest of the page never
+    // uses them, and they were two thirds of its chunk (366 of 554 kB).
+    // Three pages: the particle workspace, the stable-fluids page and the rigid-body page.
+    rolldownOptions: { input: { main: "index.html", fluids: "fluids.html", rigid: "rigid.html" }, output: { codeSplitting: { groups: [{ name: "codemirror", test: /node_modules[\\/](@codemirror|@lezer|codemirror|crelt|style-mod|w3c-keyname|@marijn)/ }, { name: "markdown", test: /node_modules[\\/](markdown-it|@vscode[\\/]markdown-it-katex|katex|mdurl|uc\.micro|linkify-it|punycode\.js|entities)[\\/]/ }] } } },
   },
   server: {
     proxy: {

@@ -12,13 +12,22 @@ from fosssim.forces.base import Force, Param
 from fosssim.forces.per_instance import ForceResultError, InstanceForce
 from fosssim.impulse import Impulse
 from fosssim.io import load_scene, save_scene
-from fosssim.catalogue import Catalogue, register_force, register_integrator
+from fosssim.catalogue import (Catalogue, register_collision_hook, register_force,
+                               register_integrator)
 from fosssim.derivatives import DerivativeProblem, DerivativeReport, check_derivatives
 from fosssim.scene import Scene, SceneError
 from fosssim.simulation import Simulation
 from fosssim.system import System
 
 __version__ = "0.1.0"
+
+
+def widget(scene, catalogue=None, **options):  # type: ignore[no-untyped-def]
+    """The player in a Jupyter notebook (play, pause, scrub, energy plot) for ``scene``:
+    a Scene, a scene file's path or a demo's name. Needs anywidget (the ``notebook``
+    extra); see :func:`fosssim.notebook.widget` for the options."""
+    from fosssim.notebook import widget as _widget
+    return _widget(scene, catalogue, **options)
 
 __all__ = [
     "Catalogue",
@@ -38,5 +47,7 @@ __all__ = [
     "save_scene",
     "register_force",
     "register_integrator",
+    "register_collision_hook",
+    "widget",
     "__version__",
 ]

@@ -47,6 +47,7 @@ __all__ = [
     "IntegratorFn",
     "register_force",
     "register_integrator",
+    "register_collision_hook",
     "default",
     "builtin",
     "user_layer",
@@ -69,9 +70,13 @@ class Catalogue:
     """Forces (classes by XML name) and integrators (functions by name)."""
 
     def __init__(self, forces: Mapping[str, type[Force]] | None = None,
-                 integrators: Mapping[str, IntegratorFn] | None = None):
+                 integrators: Mapping[str, IntegratorFn] | None = None,
+                 collision_hooks: Mapping[str, Callable[..., Any]] | None = None):
         self.forces: dict[str, type[Force]] = dict(forces or {})
         self.integrators: dict[str, IntegratorFn] = dict(integrators or {})
+        # Per-contact pieces of collision handling a user replaced (collisions/hooks.py);
+        # the built-ins are not entries: an empty dict is the built-in path.
+        self.collision_hooks: dict[str, Callable[..., Any]] = dict(collision_hooks or {})
 
     # --- building ---------------------------------------------------------------
     @classmethod
@@ -82,12 +87,13 @@ class Catalogue:
         return cls({c.xml_name: c for c in BUILTIN_FORCES}, BUILTIN_INTEGRATORS)
 
     def copy(self) -> Catalogue:
-        return Catalogue(self.forces, self.integrators)
+        return Catalogue(self.forces, self.integrators, self.collision_hooks)
 
     def overlay(self, other: Catalogue) -> Catalogue:
         """A new catalogue: this one with ``other``'s entries added or replacing."""
         return Catalogue({**self.forces, **other.forces},
-                         {**self.integrators, **other.integrators})
+                         {**self.integrators, **other.integrators},
+                         {**self.collision_hooks, **other.collision_hooks})
 
     def add_force(self, cls: type[Force]) -> None:
         from fosssim.forces.base import Force
@@ -107,6 +113,13 @@ class Catalogue:
             raise TypeError(f"register_integrator decorates a function, got {fn!r}")
         for name in names:
             self.integrators[name] = fn
+
+    def add_collision_hook(self, fn: Callable[..., Any], name: str) -> None:
+        from fosssim.collisions.hooks import check_hook_name
+        check_hook_name(name)
+        if not callable(fn):
+            raise TypeError(f"register_collision_hook decorates a function, got {fn!r}")
+        self.collision_hooks[name] = fn
 
     def with_described(self, descriptions: Sequence[Mapping[str, Any]]) -> Catalogue:
         """A copy that also knows force types only by their description (``Force.describe()``).
@@ -197,7 +210,7 @@ def user_layer() -> Catalogue:
 
 def default() -> Catalogue:
     """The catalogue of code that passes none: the built-ins under the user layer."""
-    if not _user.forces and not _user.integrators:
+    if not _user.forces and not _user.integrators and not _user.collision_hooks:
         return builtin()
     return builtin().overlay(_user)
 
@@ -220,6 +233,19 @@ def register_integrator(*names: str) -> Callable[[IntegratorFn], IntegratorFn]:
 
     def deco(fn: IntegratorFn) -> IntegratorFn:
         _target().add_integrator(fn, *names)
+        return fn
+
+    return deco
+
+
+def register_collision_hook(name: str) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Function decorator: make the function the collision hook ``name``, one of
+    ``fosssim.collisions.hooks.HOOK_NAMES`` (e.g. "particle-halfplane-response")."""
+    from fosssim.collisions.hooks import check_hook_name
+    check_hook_name(name)
+
+    def deco(fn: Callable[..., Any]) -> Callable[..., Any]:
+        _target().add_collision_hook(fn, name)
         return fn
 
     return deco

@@ -60,11 +60,7 @@ class GradeReport:
 
     def summary(self) -> str:
         t = self.tolerances
-
-        def row(name: str, value: float, tol: float) -> str:
-            mark = "ok  " if math.isfinite(value) and value < tol else "FAIL"
-            return f"  {mark} {name:<22} {value:.6e}  (must be < {tol:.0e})"
-
+        row = residual_row
         lines = [
             f"graded {self.steps} steps",
             row("accumulated position", self.accumulated_position, t.accumulated_position),
@@ -77,6 +73,33 @@ class GradeReport:
         lines += verdict_lines(self.notes, self.first_failing_step, self.failing_reason,
                                self.passed)
         return "\n".join(lines)
+
+
+def residual_row(name: str, value: float, tol: float, strict: bool = True, width: int = 22,
+                 what: str = "") -> str:
+    """One line of a grading report: ok or FAIL, ``name``, ``value`` and its tolerance.
+
+    ``strict``: the rule is value < tol (else value <= tol); either way a NaN fails.
+    ``what``: what the value is, said before the rule.
+    """
+    ok = value < tol if strict else value <= tol
+    return (f"  {'ok  ' if ok else 'FAIL'} {name:<{width}} {value:.6e}  "
+            f"({what}must be {'<' if strict else '<='} {tol:.0e})")
+
+
+def completion_note(frames: int, num_steps: int) -> str | None:
+    """The note of a submission with fewer frames than the scene's steps + 1, else None."""
+    if frames < num_steps + 1:
+        return (f"did not run to completion: {frames} frames, the scene takes "
+                f"{num_steps} steps ({num_steps + 1} frames)")
+    return None
+
+
+def nan_max(a: float, b: float) -> float:
+    """The larger residual, where NaN is the worst of all (``max`` may drop it)."""
+    if math.isnan(a) or math.isnan(b):
+        return math.nan
+    return max(a, b)
 
 
 def verdict_lines(notes: list[str], first_failing_step: int | None, failing_reason: str,
@@ -109,13 +132,6 @@ def _impulses_differ(mine: list[Impulse], theirs: list[Impulse], compare_normals
             if float(np.max(np.abs(d))) > tol:
                 return f"impulse {key} normal {b[key].n} differs from reference {imp.n}"
     return ""
-
-
-def _worst(a: float, b: float) -> float:
-    """The larger residual, where NaN is the worst of all (``max`` would drop it)."""
-    if math.isnan(a) or math.isnan(b):
-        return math.nan
-    return max(a, b)
 
 
 def grade(sim: Simulation, submission: Trajectory, tolerances: Tolerances = TOLERANCES,
@@ -157,8 +173,8 @@ def _grade(sim: Simulation, submission: Trajectory, tolerances: Tolerances,
         mv = float(dv.max()) if n else 0.0
         report.accumulated_position += sx
         report.accumulated_velocity += sv
-        report.maximum_position = _worst(report.maximum_position, mx)
-        report.maximum_velocity = _worst(report.maximum_velocity, mv)
+        report.maximum_position = nan_max(report.maximum_position, mx)
+        report.maximum_velocity = nan_max(report.maximum_velocity, mv)
         reason = ""
         if not (mx < tol.maximum_position) or not np.isfinite(mx):
             reason = f"a position is off by {mx:.3e}"

@@ -287,6 +287,9 @@ def check(scene: Scene, catalogue: Catalogue | None = None) -> list[Problem]:
     if scene.simtype == "stable-fluids":
         bad("simtype", None, "type", "a stable-fluids scene is a FluidScene "
             "(fosssim.kinds.fluids), not a particle-system Scene")
+    elif scene.simtype == "rigid-body":
+        bad("simtype", None, "type", "a rigid-body scene is a RigidScene "
+            "(fosssim.kinds.rigid), not a particle-system Scene")
     elif scene.simtype != "particle-system":
         what = _OTHER_THEMES.get(scene.simtype)
         if what is None:

@@ -19,7 +19,7 @@ from fosssim.impulse import Impulse
 from fosssim.scene import Scene
 from fosssim.system import System
 
-__all__ = ["Simulation", "Frame"]
+__all__ = ["Simulation", "Frame", "Trajectory"]
 
 FloatArray = NDArray[np.float64]
 
@@ -33,6 +33,48 @@ class Frame:
     x: FloatArray
     v: FloatArray
     impulses: list[Impulse] = field(default_factory=list)
+
+
+@dataclass
+class Trajectory:
+    """The frames of :meth:`Simulation.run` as arrays, frame 0 first (S steps: S+1 frames).
+
+    ``t`` (S+1,) s; ``x``, ``v`` (S+1, N, 2), particle i in row i; ``kinetic``,
+    ``potential``, ``total`` (S+1,) energies; ``momentum`` (S+1, 2); ``dt`` s;
+    ``diverged_at``: the first step whose state was not finite, or None. (The
+    course's file layout, flat (F, 2N), is :class:`fosssim.io.trajectory.Trajectory`.)
+    """
+
+    t: FloatArray
+    x: FloatArray
+    v: FloatArray
+    kinetic: FloatArray
+    potential: FloatArray
+    total: FloatArray
+    momentum: FloatArray
+    dt: float
+    diverged_at: int | None = None
+
+    def to_dataframe(self, per: str = "frame"):  # type: ignore[no-untyped-def]
+        """A pandas DataFrame: ``per="frame"`` one row a frame (t, energies, momentum);
+        ``per="particle"`` one row per frame and particle (step, t, particle, x, y, vx, vy)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError("Trajectory.to_dataframe needs pandas, which is not installed: "
+                              "pip install pandas (the arrays t, x, v, ... need nothing)") from None
+        if per == "frame":
+            return pd.DataFrame({"t": self.t, "kinetic": self.kinetic, "potential": self.potential,
+                                 "total": self.total, "momentum_x": self.momentum[:, 0],
+                                 "momentum_y": self.momentum[:, 1]})
+        if per == "particle":
+            frames, n = self.x.shape[0], self.x.shape[1]
+            return pd.DataFrame({
+                "step": np.repeat(np.arange(frames), n), "t": np.repeat(self.t, n),
+                "particle": np.tile(np.arange(n), frames),
+                "x": self.x[:, :, 0].ravel(), "y": self.x[:, :, 1].ravel(),
+                "vx": self.v[:, :, 0].ravel(), "vy": self.v[:, :, 1].ravel()})
+        raise ValueError(f"per must be 'frame' or 'particle', got {per!r}")
 
 
 class Simulation:
@@ -109,6 +151,41 @@ class Simulation:
             if progress is not None:
                 progress(k + 1)
             yield self.frame()
+
+    def run(self, steps: int | None = None, duration: float | None = None) -> Trajectory:
+        """Step on from the current state and return every frame as arrays.
+
+        ``steps`` steps, or those of ``duration`` seconds (ceil(duration / dt), the
+        original's rule), or by default the scene's whole duration from step 0 on.
+        """
+        if steps is not None and duration is not None:
+            raise ValueError("Simulation.run takes steps or duration, not both")
+        if duration is not None:
+            if not (isinstance(duration, (int, float)) and np.isfinite(duration) and duration >= 0):
+                raise ValueError(f"duration must be a number of seconds >= 0, got {duration!r}")
+            steps = int(np.ceil(duration / self.dt))
+        elif steps is None:
+            steps = max(0, self.num_steps - self.step_index)
+        if not isinstance(steps, (int, np.integer)) or isinstance(steps, bool) or steps < 0:
+            raise ValueError(f"steps must be a whole number >= 0, got {steps!r}")
+        steps = int(steps)
+        n = self.system.n
+        x = np.empty((steps + 1, n, 2))
+        v = np.empty((steps + 1, n, 2))
+        energies = np.empty((steps + 1, 2))
+        momentum = np.empty((steps + 1, 2))
+        t = np.empty(steps + 1)
+        for k in range(steps + 1):
+            if k:
+                self.step()
+            x[k], v[k] = self.x.reshape(n, 2), self.v.reshape(n, 2)
+            energies[k] = self.kinetic_energy(), self.potential_energy()
+            with np.errstate(over="ignore", invalid="ignore"):
+                momentum[k] = self.momentum()
+            t[k] = self.t
+        return Trajectory(t=t, x=x, v=v, kinetic=energies[:, 0], potential=energies[:, 1],
+                          total=energies.sum(axis=1), momentum=momentum, dt=self.dt,
+                          diverged_at=self.diverged_at)
 
     # --- read-outs --------------------------------------------------------------
     def kinetic_energy(self) -> float:

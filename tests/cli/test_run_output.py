@@ -46,6 +46,20 @@ def _wait_for_frames(folder: Path, proc: subprocess.Popen[str]) -> None:
     raise AssertionError("the run wrote nothing")
 
 
+def _wait_for_cpu(proc: subprocess.Popen[str], seconds: float) -> None:
+    """Wait until the run has had ``seconds`` of processor time (imports, then steps):
+    on a loaded machine wall time says nothing of how far it got."""
+    tick = os.sysconf("SC_CLK_TCK")
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        assert proc.poll() is None, proc.communicate()
+        fields = Path(f"/proc/{proc.pid}/stat").read_text().rsplit(")", 1)[1].split()
+        if (int(fields[11]) + int(fields[12])) / tick >= seconds:  # utime + stime
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"the run had not had {seconds} s of processor time after 120 s")
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "kill"])
 @pytest.mark.parametrize("suffix", [".bin", ".npz"])
 def test_an_interrupted_run_keeps_the_previous_file(tmp_path: Path, spring: Path, sig: int,
@@ -56,7 +70,7 @@ def test_an_interrupted_run_keeps_the_previous_file(tmp_path: Path, spring: Path
     if suffix == ".bin":
         _wait_for_frames(tmp_path, proc)
     else:
-        time.sleep(3)  # .npz frames are kept in memory until the end
+        _wait_for_cpu(proc, 3.0)  # .npz frames are kept in memory until the end
     proc.send_signal(sig)
     t0 = time.monotonic()
     _, err = proc.communicate(timeout=20)

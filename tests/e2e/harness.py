@@ -10,7 +10,7 @@ import sys
 import time
 import urllib.error
 import urllib.request
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +19,26 @@ CHROMIUM_ARGS = ["--no-sandbox", "--enable-unsafe-swiftshader", "--disable-backg
                  "--disable-component-update", "--disable-sync"]
 VIEWPORT = {"width": 1280, "height": 800}
 START_TIMEOUT = 60.0  # s: the first start imports numpy/scipy from a cold disk
+
+
+def wait_until_answers(proc: subprocess.Popen[Any], url: str, name: str,
+                       output: Callable[[], str], stop: Callable[[], None],
+                       timeout: float = START_TIMEOUT, poll: float = 0.1) -> None:
+    """Return once GET ``url`` answers 200; RuntimeError with the server's ``output()``
+    when ``proc`` exits first or nothing answers within ``timeout`` s (then ``stop()``)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            raise RuntimeError(f"{name} exited with status {proc.returncode}:\n" + output())
+        try:
+            with urllib.request.urlopen(url, timeout=2) as r:
+                if r.status == 200:
+                    return
+        except (urllib.error.URLError, ConnectionError, TimeoutError):
+            pass
+        time.sleep(poll)
+    stop()
+    raise RuntimeError(f"{name} did not answer on {url} within {timeout:.0f} s:\n" + output())
 
 
 def free_port() -> int:
@@ -58,21 +78,8 @@ class Server:
         return self.log.read_text(errors="replace")
 
     def _wait_until_up(self) -> None:
-        deadline = time.monotonic() + START_TIMEOUT
-        while time.monotonic() < deadline:
-            if self.proc.poll() is not None:
-                raise RuntimeError(f"fosssim serve exited with status {self.proc.returncode}:\n"
-                                   + self.output())
-            try:
-                with urllib.request.urlopen(self.url + "api/info", timeout=2) as r:
-                    if r.status == 200:
-                        return
-            except (urllib.error.URLError, ConnectionError, TimeoutError):
-                pass
-            time.sleep(0.1)
-        self.stop()
-        raise RuntimeError(f"fosssim serve did not answer on {self.url} within "
-                           f"{START_TIMEOUT:.0f} s:\n" + self.output())
+        wait_until_answers(self.proc, self.url + "api/info", "fosssim serve", self.output,
+                           self.stop)
 
     def stop(self) -> None:
         if self.proc.poll() is None:

@@ -35,3 +35,15 @@ def test_first_demo_plays_on_load(page: Any, shots: Path) -> None:
     colours = np.unique(canvas, axis=0)
     assert len(colours) > 2, "the canvas is blank"  # background alone, or one flat colour
     print(f"screenshot: {shot}")
+
+
+def test_the_page_script_is_split_into_its_chunks(page: Any) -> None:
+    """The page's own chunk stays small: the editor and the exercises' Markdown and KaTeX
+    come in chunks of their own (web/vite.config.ts)."""
+    page.wait_for_function("window.__fosssim && window.__fosssim.ready", timeout=30_000)
+    scripts = page.evaluate("""() => performance.getEntriesByType('resource')
+        .filter((e) => e.name.endsWith('.js')).map((e) => [e.name.split('/').pop(), e.decodedBodySize])""")
+    sizes = {name.split("-")[0]: size for name, size in scripts}
+    assert {"main", "codemirror", "markdown"} <= sizes.keys(), scripts
+    assert sizes["main"] < 300_000, scripts  # it was 554 kB with markdown-it and KaTeX in it
+    assert sizes["markdown"] > 200_000, scripts

@@ -135,11 +135,12 @@ def test_malformed_xml(text: str, words: str) -> None:
     assert err.problems[0].line is not None and err.problems[0].file == "bad.xml"
 
 
-def test_other_themes_are_not_supported_yet() -> None:
+def test_other_themes_elements_are_refused_in_a_particle_system() -> None:
+    # <simtype type="rigid-body"> makes it a rigid-body document: it lacks that kind's step
     err = error_of(GOOD.replace("<scene>", '<scene>\n<simtype type="rigid-body"/>'))
-    assert "not supported yet" in str(err) and err.problems[0].line == 2
+    assert "no <rigidbodyintegrator> element" in str(err)
     err = error_of(GOOD.replace("</scene>", '<rigidbody p="0"/>\n</scene>'))
-    assert "rigid-body scenes, which are not supported yet" in str(err)
+    assert "belongs to rigid-body scenes" in str(err) and "not to a particle system" in str(err)
 
 
 def test_unknown_elements_warn_and_are_ignored() -> None:

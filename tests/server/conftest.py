@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import json
 import struct
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Generic, TypeVar
 
 import numpy as np
 import pytest
@@ -16,6 +16,8 @@ from starlette.testclient import TestClient
 
 from fosssim.server import protocol as P
 from fosssim.server.app import create_app
+
+F = TypeVar("F")
 
 
 @dataclass
@@ -38,6 +40,48 @@ def decode(data: bytes, n: int, triangles: int = 0) -> Frame:
     assert len(data) >= end + 4 * triangles
     strain = np.frombuffer(data, dtype="<f4", count=triangles, offset=end)
     return Frame(step, t, ke, pe, (px, py), xy.copy(), strain.copy())
+
+
+class KindSocket(Generic[F]):
+    """A test client's WebSocket on a kind's page (fluids, rigid bodies): its frames
+    decoded by ``decode(data, n)`` (n from the kind's loaded message), JSON otherwise."""
+
+    loaded_type: str = ""
+
+    def __init__(self, sock: Socket, decode: Callable[[bytes, int], F], frame_type: type[F]):
+        self.ws = sock.ws
+        self.n = 0
+        self._decode = decode
+        self._frame_type = frame_type
+
+    def send(self, **msg: Any) -> None:
+        self.ws.send_text(json.dumps(msg))
+
+    def receive(self) -> dict[str, Any] | F:
+        msg = self.ws.receive()
+        if msg.get("bytes") is not None:
+            return self._decode(msg["bytes"], self.n)
+        return json.loads(msg["text"])
+
+    def frame(self) -> F:
+        m = self.receive()
+        assert isinstance(m, self._frame_type), m
+        return m
+
+    def json(self) -> dict[str, Any]:
+        m = self.receive()
+        assert isinstance(m, dict), f"a frame at step {getattr(m, 'step', '?')}"
+        return m
+
+    def load_scene(self, data: dict[str, Any]) -> tuple[dict[str, Any], F]:
+        """Send ``load``; its ``loaded_type`` answer, frame 0 and the paused state follow."""
+        self.send(type="load", scene=data)
+        loaded = self.json()
+        assert loaded["type"] == self.loaded_type, loaded
+        self.n = loaded["n"]
+        f0 = self.frame()
+        assert self.json() == {"type": "state", "playing": False, "step": 0}
+        return loaded, f0
 
 
 class Socket:

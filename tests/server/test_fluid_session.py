@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from typing import Any
 
 import numpy as np
@@ -10,45 +9,21 @@ import numpy as np
 from fosssim.kinds.fluids import DyeBlob, FluidScene, FluidSimulation
 from fosssim.kinds.fluids.frames import FluidFrame, cell_velocities, decode_fluid_frame
 from fosssim.server import protocol as P
-from server.conftest import Socket
+from server.conftest import KindSocket, Socket
 
 
 def fluid(**kw: Any) -> FluidScene:
     return FluidScene(**{"pattern": 3, "n": 32, "duration": 1.0, "visc": 1e-5, **kw})
 
 
-class FluidSocket:
+class FluidSocket(KindSocket[FluidFrame]):
+    loaded_type = "fluid_loaded"
+
     def __init__(self, sock: Socket):
-        self.ws = sock.ws
-        self.n = 0
-
-    def send(self, **msg: Any) -> None:
-        self.ws.send_text(json.dumps(msg))
-
-    def receive(self) -> dict[str, Any] | FluidFrame:
-        msg = self.ws.receive()
-        if msg.get("bytes") is not None:
-            return decode_fluid_frame(msg["bytes"], self.n)
-        return json.loads(msg["text"])
-
-    def frame(self) -> FluidFrame:
-        m = self.receive()
-        assert isinstance(m, FluidFrame), m
-        return m
-
-    def json(self) -> dict[str, Any]:
-        m = self.receive()
-        assert isinstance(m, dict), f"a frame at step {m.step}"
-        return m
+        super().__init__(sock, decode_fluid_frame, FluidFrame)
 
     def load(self, scene: FluidScene) -> tuple[dict[str, Any], FluidFrame]:
-        self.send(type="load", scene=scene.model_dump(mode="json"))
-        loaded = self.json()
-        assert loaded["type"] == "fluid_loaded", loaded
-        self.n = loaded["n"]
-        f0 = self.frame()
-        assert self.json() == {"type": "state", "playing": False, "step": 0}
-        return loaded, f0
+        return self.load_scene(scene.model_dump(mode="json"))
 
 
 def assert_is_state(frame: FluidFrame, sim: FluidSimulation) -> None:

@@ -14,18 +14,13 @@ import {
   type ClientMessage,
   type ServerMessage,
 } from "./protocol";
+import { decodeFrameHeader, frameKind, type FrameHeader } from "./header";
 
 /**
  * One decoded binary frame. `xy` views the message's bytes (float32, length 2N);
  * `strain` the strain of the scene's constant strain triangles (float32, length T, often 0).
  */
-export interface Frame {
-  step: number;
-  t: number;
-  kinetic: number;
-  potential: number;
-  momentumX: number;
-  momentumY: number;
+export interface Frame extends FrameHeader {
   xy: Float32Array;
   strain: Float32Array;
 }
@@ -43,22 +38,13 @@ export function decodeFrame(buffer: ArrayBuffer, n: number, triangles = 0): Fram
     throw new Error(`frame too short: ${buffer.byteLength} bytes, expected at least ${need} for ${what}`);
   }
   const view = new DataView(buffer);
-  const kind = view.getUint32(FRAME_OFFSETS.kind, true);
+  const kind = frameKind(view);
   if (kind !== FRAME_KIND_POSITIONS) throw new Error(`unknown frame kind ${kind}`);
   // float32 needs 4-byte alignment; the header is 48 bytes so a fresh buffer aligns.
   const xy = new Float32Array(buffer, FRAME_OFFSETS.positions, 2 * n);
   // Strain follows the positions (4-byte aligned as they are).
   const strain = new Float32Array(buffer, FRAME_OFFSETS.positions + 8 * n, triangles);
-  return {
-    step: view.getUint32(FRAME_OFFSETS.step, true),
-    t: view.getFloat64(FRAME_OFFSETS.t, true),
-    kinetic: view.getFloat64(FRAME_OFFSETS.kinetic, true),
-    potential: view.getFloat64(FRAME_OFFSETS.potential, true),
-    momentumX: view.getFloat64(FRAME_OFFSETS.momentum_x, true),
-    momentumY: view.getFloat64(FRAME_OFFSETS.momentum_y, true),
-    xy,
-    strain,
-  };
+  return { ...decodeFrameHeader(view), xy, strain };
 }
 
 export interface ConnectionHandlers {
@@ -67,6 +53,9 @@ export interface ConnectionHandlers {
   onMessage(message: ServerMessage): void;
   onBinary(buffer: ArrayBuffer): void;
 }
+
+/** How often the progress of a large message is reported (ms). */
+const PROGRESS_MS = 100;
 
 /** Delay before reconnect attempt `attempt` (0-based): 0.25 s doubling to 5 s. */
 export function reconnectDelay(attempt: number): number {
@@ -116,10 +105,31 @@ export class Connection {
     this.socket = socket;
   }
 
-  /** Send a message; dropped (returns false) while disconnected: the page resends its state on open. */
-  send(message: ClientMessage): boolean {
+  /**
+   * Send a message; dropped (returns false) while disconnected: the page resends its state on open.
+   * With `onProgress`, a large message reports how much of it has left the page,
+   * `onProgress(sentBytes, totalBytes)`, every PROGRESS_MS until all of it has.
+   */
+  send(message: ClientMessage, onProgress?: (sent: number, total: number) => void): boolean {
     if (!this.open) return false;
-    this.socket!.send(JSON.stringify(message));
+    const socket = this.socket!;
+    const text = JSON.stringify(message);
+    const before = socket.bufferedAmount;
+    socket.send(text);
+    if (onProgress) {
+      // UTF-8 bytes of the message: the JSON of a scene is ASCII but for its description.
+      const total = new TextEncoder().encode(text).length;
+      const report = () => {
+        const left = Math.max(0, Math.min(total, socket.bufferedAmount - before));
+        onProgress(total - left, total);
+        return left === 0 || socket.readyState !== WebSocket.OPEN;
+      };
+      if (!report()) {
+        const timer = setInterval(() => {
+          if (report()) clearInterval(timer);
+        }, PROGRESS_MS);
+      }
+    }
     return true;
   }
 

@@ -27,12 +27,22 @@ import { Renderer, type StrainFill } from "./player/renderer";
 import type { RasterMode } from "./player/raster";
 import { strainRange } from "./player/strain";
 import { StrainBar } from "./player/strainbar";
-import { View, fitView } from "./player/view";
+import { View } from "./player/view";
+import { Camera, type CameraMode } from "./player/camera";
 import { Plots } from "./plots/plots";
+import { CompareMode } from "./compare/mode";
+import { isVariantFrame } from "./compare/runs";
+import { ShareError, decodeShare, isShareFragment, shareUrl } from "./share/link";
+import { StudyPanel } from "./study/panel";
+import { ExercisesPanel } from "./exercises/panel";
+import { Help } from "./help/overlay";
 import type { InfoResponse, LoadedMessage, Scene, ScenesResponse, ServerMessage, OpenRequest, SaveResponse } from "./protocol";
 
 const AUTOSAVE_KEY = "fosssim.autosave";
 const LOAD_DEBOUNCE_MS = 150;
+/** Scenes at least this large (bytes of JSON) show their upload's progress. */
+const UPLOAD_SHOWN_BYTES = 1_000_000;
+const DEFAULT_HINT = "Click to add a particle; drag to pan; wheel to zoom. Keys: space, s, r, arrows, + and −; ? for help.";
 const FRAME_TIMES_KEPT = 600;
 /**
  * While playing, the read-out, the timeline and the plots' playhead lines are
@@ -52,6 +62,8 @@ class App {
   info: InfoResponse | null = null;
   readonly store = new FrameStore();
   readonly view = new View();
+  /** Keeps the motion in sight: the whole run, or following the particles. */
+  readonly camera = new Camera(this.view);
   readonly editor = new SceneEditor(emptyScene());
   readonly connection: Connection;
   readonly playback: Playback;
@@ -60,8 +72,18 @@ class App {
   readonly tools: CanvasTools;
   readonly controls: Controls;
   readonly plots: Plots;
+  readonly study: StudyPanel;
   readonly strainBar: StrainBar;
   readonly code: CodePanel;
+  /** Compare runs: while it is active, the player shows its runs instead of the single run. */
+  readonly compare: CompareMode;
+  readonly help: Help;
+  /** The exercises: picker, instructions, Check, the reference drawn as a ghost. */
+  readonly exercises: ExercisesPanel;
+  /** The run stopped on an error (a NaN, a solver failure): the next valid edit plays again. */
+  private stoppedByError = false;
+  /** Whether the connection ever opened (the banner is for a server that went away). */
+  private everConnected = false;
   /** The scene the server is simulating (from its `loaded`), and how to draw it. */
   loaded: LoadedMessage | null = null;
   drawing: Drawing | null = null;
@@ -74,13 +96,14 @@ class App {
   framesReceived = 0;
   readonly frameTimes: number[] = [];
   private lastRaf = 0;
+  private lastTick = 0;
   /** When the read-out, timeline and plots were last brought up to date (rAF time, ms). */
   private lastUiUpdate = -Infinity;
   private replacing = false;
   private loadTimer: ReturnType<typeof setTimeout> | null = null;
   private pendingLoad = false;
   private recorder: WebmRecorder | null = null;
-  private readonly canvas = $<HTMLCanvasElement>("#view");
+  readonly canvas = $<HTMLCanvasElement>("#view");
   private readonly overlay = $<HTMLCanvasElement>("#overlay");
   private readonly overlayCtx: CanvasRenderingContext2D;
   private firstDrawn = false;
@@ -102,6 +125,9 @@ class App {
       onClose: () => {
         this.setConnection(false);
         this.code.disconnected();
+        this.compare.disconnected();
+        this.study?.disconnected();
+        this.exercises.disconnected();
       },
       onMessage: (m) => this.onMessage(m),
       onBinary: (b) => this.onFrame(b),
@@ -109,19 +135,48 @@ class App {
     this.playback = new Playback({ send: (m) => void this.connection.send(m) });
     this.code = new CodePanel({ send: (m) => this.connection.send(m), catalogChanged: () => this.onCatalog() });
     this.forms = new BuilderForms($("#builder"), this.editor, () => this.builderInfo(), () => (this.fitPending = true),
-      (text) => this.hint(text));
+      (text) => this.hint(text), () => this.tools.newParticle());
     this.tools = new CanvasTools(this.overlay, this.editor, {
       view: this.view,
       positions: () => this.shownPositions(),
       radii: () => (this.editing() ? this.draftDrawing : this.drawing)?.radii ?? new Float32Array(0),
       beforeEdit: () => this.rewindForEdit(),
-      // The animation loop redraws whenever the view, the frame or a gesture changed.
-      redraw: () => undefined,
+      // The animation loop redraws whenever the view, the frame or a gesture changed;
+      // a selection made with the keys changes none of them.
+      redraw: () => {
+        this.drawnKey = "";
+      },
       status: (text) => this.hint(text),
     });
-    this.controls = new Controls(this.playback, this.store, this.view, { redraw: () => undefined, fit: () => this.fit(), finished: () => this.finished() }, () => this.editor.scene.duration);
+    this.controls = new Controls(this.playback, this.timeline(), this.view, { redraw: () => undefined, fit: () => this.fit(), finished: () => this.finished(), setCameraMode: (m) => this.setCameraMode(m) }, () => this.loaded?.scene.duration ?? this.editor.scene.duration);
     this.strainBar = new StrainBar();
     this.plots = new Plots($("#plot-energy"), $("#plot-momentum"), this.store);
+    this.study = new StudyPanel($("#study-panel"), $("#study-toggle"), {
+      send: (m) => this.connection.send(m),
+      integrators: () => this.info?.integrators ?? [],
+      scene: () => ({ integrator: this.editor.scene.integrator.type, duration: this.editor.scene.duration, dt: this.editor.scene.integrator.dt }),
+    });
+    this.help = new Help($("#help"));
+    this.exercises = new ExercisesPanel({
+      send: (m) => this.connection.send(m),
+      code: this.code,
+      overlays: this.renderer.overlays,
+      frames: this.store,
+      openScene: (scene, name) => this.replaceScene(scene, name, false),
+      sceneName: () => this.sceneName,
+      seek: (k) => this.playback.scrub(k, this.store.count),
+    });
+    this.compare = new CompareMode({
+      send: (m) => this.connection.send(m),
+      integrators: () => this.code.catalog.integrators,
+      scene: () => this.loaded?.scene ?? this.editor.scene,
+      drawing: () => this.drawing,
+      problem: (lines, title) => this.showProblems(lines, title),
+      leave: () => {
+        this.resize();
+        this.draw(true);
+      },
+    }, this.playback, this.view, this.renderer);
     this.editor.onChange((structural) => this.onEdit(structural));
     this.bindMenus();
     this.bindDrop();
@@ -132,23 +187,29 @@ class App {
   // --- start ------------------------------------------------------------------------
 
   async start(): Promise<void> {
-    this.offerAutosave();
+    // A shared link (#s=...) opens its scene instead of the gallery's first.
+    const shared = isShareFragment(location.hash) ? location.hash : null;
+    if (!shared) this.offerAutosave();
     this.connection.connect();
     try {
       this.info = (await (await fetch("api/info")).json()) as InfoResponse;
       this.code.setInfo(this.info);
-      $("#workspace").textContent = this.info.workspace ? `Workspace: ${this.info.workspace}` : "Built-in gallery";
-      $("#workspace").title = this.info.workspace ?? "";  // the whole path, where the bar cuts it
+      // Only the folder's own name: the bar has room for it, the tooltip has the whole path.
+      $("#workspace").textContent = this.info.workspace ? `Workspace: ${this.info.workspace.replace(/[\\/]+$/, "").split(/[\\/]/).pop()}` : "Built-in gallery";
+      $("#workspace").title = this.info.workspace ?? "";
       ($("#save") as HTMLButtonElement).disabled = !this.info.workspace;
       ($("#save-as") as HTMLButtonElement).disabled = !this.info.workspace;
       const scenes = await this.refreshPicker(null);
       const first = scenes.scenes[0];
-      if (first) {
+      if (shared && (await this.openShared(shared))) {
+        // opened from the link
+      } else if (first) {
         $<HTMLSelectElement>("#scene-picker").value = first.name;
         await this.openNamed(first.name, true);
       } else {
         this.replaceScene(emptyScene(), "untitled", false);
       }
+      await this.exercises.start(); // reopens the exercise of the last visit
     } catch (err) {
       this.showProblems([`Could not reach the server: ${String(err)}`]);
     }
@@ -160,8 +221,14 @@ class App {
     const picker = $<HTMLSelectElement>("#scene-picker");
     picker.replaceChildren(
       h("option", { value: "" }, "— choose a scene —"),
-      ...scenes.scenes.map((s) => h("option", { value: s.name }, `${s.source === "demo" ? "Demo" : "File"}: ${s.title || s.name}`)),
+      // A file is listed by name with its description (the whole of it in the tooltip).
+      ...scenes.scenes.map((s) => h("option", { value: s.name, title: s.description || s.title },
+        s.source === "demo" ? `Demo: ${s.title || s.name}` : `File: ${s.name}${s.description ? ` — ${s.description}` : ""}`)),
       h("option", { value: "*fluids" }, "Demo: Stable fluids (paint and stir with the mouse)"),
+      // rigid bodies have a page of their own, which lists these demos (server/rigid_routes.py)
+      h("option", { value: "*rigid:rigid-box-stack" }, "Demo: Rigid bodies: a stack of boxes settling on a slab"),
+      h("option", { value: "*rigid:rigid-box-pendulum" }, "Demo: Rigid bodies: a pendulum of boxes on springs"),
+      h("option", { value: "*rigid:rigid-windmill" }, "Demo: Rigid bodies: a windmill turned by the wind"),
       h("option", { value: "*new" }, "New empty scene"),
     );
     if (selected !== null && scenes.scenes.some((s) => s.name === selected)) picker.value = selected;
@@ -175,6 +242,10 @@ class App {
     }
     if (name === "*fluids") {
       location.href = "fluids.html"; // fluids have a page of their own
+      return;
+    }
+    if (name.startsWith("*rigid:")) {
+      location.href = `rigid.html?scene=${encodeURIComponent(name.slice(7))}`; // and so do rigid bodies
       return;
     }
     // With the user's force types, the server reads the file knowing them (else they are unknown).
@@ -198,7 +269,8 @@ class App {
     const picker = $<HTMLSelectElement>("#scene-picker");
     picker.value = [...picker.options].some((o) => o.value === name) ? name : "";
     this.playback.playing = play;
-    this.fitPending = true;
+    this.stoppedByError = false;
+    this.controls.resetSpeed(); // a new scene starts at 1x
     // Opening a scene is not an edit: the autosave keeps the last scene the user changed.
     this.replacing = true;
     try {
@@ -206,6 +278,7 @@ class App {
     } finally {
       this.replacing = false;
     }
+    this.camera.restart(this.editor.scene.viewport, this.editor.scene.halfplanes, false);
     this.sendLoad(true);
   }
 
@@ -215,6 +288,19 @@ class App {
     const el = $("#connection");
     el.textContent = up ? "connected" : "reconnecting…";
     el.classList.toggle("bad", !up);
+    // Without the server nothing plays: the player says so, greyed, rather than toggling in vain.
+    const gone = !up && this.everConnected;
+    if (up) this.everConnected = true;
+    $("#offline").hidden = !gone;
+    document.querySelector(".player")?.classList.toggle("offline-player", gone);
+    for (const id of ["#play", "#step", "#reset"]) $<HTMLButtonElement>(id).disabled = gone;
+    if (gone) {
+      this.playback.playing = false;
+      this.hint("The server is not answering; reconnecting…");
+      $("#upload").hidden = true;
+    } else if (up) {
+      this.hint(DEFAULT_HINT);
+    }
   }
 
   private onOpen(): void {
@@ -245,10 +331,34 @@ class App {
       this.loadTimer = null;
       const scene = this.editor.validScene();
       if (!scene) return;
-      this.pendingLoad = this.connection.send({ type: "load", scene });
+      this.pendingLoad = this.connection.send({ type: "load", scene }, (sent, total) => this.uploadProgress(sent, total, scene.particles.length));
     };
     if (now) go();
     else this.loadTimer = setTimeout(go, LOAD_DEBOUNCE_MS);
+  }
+
+  /**
+   * A large scene takes seconds to send and to build: say how far it is, and
+   * that the scene shown is the new one's draft until the server has it.
+   */
+  private uploadProgress(sent: number, total: number, particles: number): void {
+    const box = $("#upload");
+    if (total < UPLOAD_SHOWN_BYTES) return;
+    box.hidden = false;
+    const mb = (total / 1e6).toFixed(1);
+    $<HTMLProgressElement>("#upload-progress").value = sent / total;
+    $("#upload-text").textContent = sent < total
+      ? `Sending the scene (${particles.toLocaleString("en")} particles, ${mb} MB): ${Math.round((100 * sent) / total)}%`
+      : `The server is building the scene (${particles.toLocaleString("en")} particles)…`;
+  }
+
+  /** The scene's own words (its description) above the player. */
+  private showDescription(): void {
+    const el = $("#scene-description");
+    const text = this.editor.scene.description.trim();
+    if (el.textContent !== text) el.textContent = text;
+    el.title = text; // the whole of it, where two lines cut it
+    el.hidden = text === "";
   }
 
   private onMessage(m: ServerMessage): void {
@@ -259,6 +369,8 @@ class App {
         this.loaded = m;
         this.drawing = drawingOf(m.scene, m.triangles);
         this.store.clear(m.n, m.triangles.length);
+        this.exercises.sceneLoaded();
+        $("#upload").hidden = true;
         this.playback.loaded();
         this.clearProblems();
         break;
@@ -276,6 +388,11 @@ class App {
         break;
       }
       case "state":
+        // Comparing: the server stops by itself at the end, or when every run has failed.
+        if (this.compare.runs) {
+          if (!m.playing && this.playback.following && (this.compare.runs.finished() || m.step >= this.compare.runs.info.num_steps)) this.playback.playing = false;
+          break;
+        }
         // The server stops by itself at the end of the scene's duration; other
         // `state`s (after load, pause) answer the page's own requests.
         if (!m.playing && this.loaded && m.step >= this.loaded.num_steps && this.playback.following) this.playback.playing = false;
@@ -284,6 +401,7 @@ class App {
         break;
       case "error":
         this.playback.playing = false;
+        this.stoppedByError = this.loaded !== null;
         this.showProblems([m.message], "The simulation stopped");
         break;
       case "code_loaded":
@@ -297,12 +415,34 @@ class App {
       case "output":
         this.code.onOutput(m);
         break;
+      case "exercise_checked":
+        this.exercises.onChecked(m);
+        break;
       case "derivatives":
         this.code.onDerivatives(m);
         break;
       case "fluid_loaded":
         this.pendingLoad = false;
         this.showProblems(["stable-fluids scenes play on the fluids page (Demo: Stable fluids)"], "This is a fluid scene");
+        break;
+      case "rigid_loaded":
+        this.pendingLoad = false;
+        this.showProblems(["rigid-body scenes play on the rigid-body page (Demo: Rigid bodies)"], "This is a rigid-body scene");
+        break;
+      case "study_progress":
+        this.study.onProgress(m);
+        break;
+      case "study_result":
+        this.study.onResult(m);
+        break;
+      case "compare_loaded":
+        this.compare.onLoaded(m);
+        break;
+      case "variant_failed":
+        this.compare.onFailed(m);
+        break;
+      case "compare_ended":
+        this.compare.onEnded(m);
         break;
       default: {
         const unknown: never = m;
@@ -315,9 +455,88 @@ class App {
     if (!this.loaded) return;
     this.framesReceived++;
     try {
+      if (isVariantFrame(buffer)) {
+        this.compare.onFrame(buffer); // a comparison's run (or a late one of a comparison ended)
+        return;
+      }
       this.store.push(decodeFrame(buffer, this.loaded.n, this.loaded.triangles.length));
     } catch (err) {
       this.showProblems([String(err)], "A frame from the server could not be read");
+    }
+  }
+
+  /**
+   * What the timeline, the read-out and the play button read: the single run's
+   * frames, or while comparing the comparison's clock (every run's frame k).
+   */
+  private timeline(): Pick<FrameStore, "count" | "t" | "stepAt" | "dropped"> {
+    const app = this;
+    const active = () => app.compare?.runs ?? app.store;
+    return {
+      get count() { return active().count; },
+      get t() { return active().t; },
+      get dropped() { return active().dropped; },
+      stepAt: (k: number) => active().stepAt(k),
+    };
+  }
+
+  // --- share by link (share/link.ts) ---------------------------------------------------
+
+  /** The address Copy link made last (also put in the address bar), or null. */
+  lastShared: string | null = null;
+
+  /** Put the scene (and the code that runs) in a link: the clipboard and the address bar. */
+  private async copyLink(): Promise<void> {
+    if (this.refuseInvalid("No link made")) return;
+    const code = this.code.state.running ?? undefined;
+    let url: string;
+    try {
+      url = await shareUrl(location.href, { scene: this.editor.scene, ...(code ? { code } : {}) });
+    } catch (err) {
+      if (err instanceof ShareError && err.kind === "too-big") {
+        this.shareBanner(err.message, true);
+        return;
+      }
+      throw err;
+    }
+    history.replaceState(null, "", url);
+    this.lastShared = url;
+    try {
+      await navigator.clipboard.writeText(url);
+      this.hint(`Link copied (${url.length} characters): it holds the whole scene${code ? " and your code" : ""}; no server keeps it.`);
+    } catch {
+      this.hint("The link is in the address bar (the browser did not let the page write the clipboard): copy it from there.");
+    }
+  }
+
+  /** The banner under the top bar, with "Download the scene as a file" when the scene was too big. */
+  private shareBanner(text: string, offerFile: boolean): void {
+    $("#share-text").textContent = text;
+    $("#share-save").hidden = !offerFile;
+    $("#share-banner").hidden = false;
+  }
+
+  /**
+   * Open the scene of a link, paused at t = 0; its code goes into the editor,
+   * not run. False (and a message; the user's own work untouched) for a link
+   * that cannot be read.
+   */
+  private async openShared(hash: string): Promise<boolean> {
+    try {
+      const shared = await decodeShare(hash);
+      this.replaceScene(shared.scene, "shared scene", false);
+      if (shared.code !== undefined) {
+        this.code.editor.setText(shared.code);
+        this.code.setOpen(true);
+        this.shareBanner("This link brings Python code: it is in the editor and has not run. Running code from a link is your choice: read it, then press Run.", false);
+      }
+      return true;
+    } catch (err) {
+      const why = err instanceof ShareError ? err.message : String(err);
+      this.showProblems([`${why}.`, "Your own work is as you left it."], "This link's scene could not be opened");
+      history.replaceState(null, "", location.pathname + location.search);
+      this.offerAutosave();
+      return false;
     }
   }
 
@@ -329,7 +548,14 @@ class App {
     this.updateUndoButtons();
     this.draftDrawing = drawingOf(this.editor.scene);
     this.draftPositions = initialPositions(this.editor.scene);
+    if (!this.replacing) this.camera.restart(this.editor.scene.viewport, this.editor.scene.halfplanes, true);
     if (!this.replacing) this.autosave();
+    this.showDescription();
+    // After a run stopped on an error, a valid edit plays again ("edits play at once").
+    if (this.editor.valid && this.stoppedByError && !this.replacing) {
+      this.stoppedByError = false;
+      this.playback.playing = true;
+    }
     if (this.editor.valid) this.sendLoad(false);
   }
 
@@ -398,6 +624,12 @@ class App {
       fileInput.value = "";
     });
     $("#save").addEventListener("click", () => void this.save(false));
+    $("#share-link").addEventListener("click", () => void this.copyLink());
+    $("#share-dismiss").addEventListener("click", () => ($("#share-banner").hidden = true));
+    $("#share-save").addEventListener("click", () => {
+      $("#share-banner").hidden = true;
+      void this.exportScene("json");
+    });
     $("#save-as").addEventListener("click", () => void this.save(true));
     $("#save-xml").addEventListener("click", () => void this.exportScene("xml"));
     $("#save-json").addEventListener("click", () => void this.exportScene("json"));
@@ -431,7 +663,9 @@ class App {
 
   /** A line under the canvas saying what the last action did. */
   private hint(text: string): void {
-    $("#canvas-hint").textContent = text;
+    const el = $("#canvas-hint");
+    el.textContent = text;
+    el.title = text;
   }
 
   private updateUndoButtons(): void {
@@ -596,10 +830,26 @@ class App {
     this.overlay.height = Math.round(hgt * dpr);
     this.overlayCtx.setTransform(dpr, 0, 0, dpr, 0, 0);
     this.plots.resize($("#plots").clientWidth / 2 - 16);
+    this.compare?.resize($("#plots").clientWidth - 16);
   }
 
   fit(): void {
-    this.view.set(fitView(this.editor.scene.viewport, this.shownPositions(), this.editor.scene.particles, this.view.width / this.view.height));
+    if (this.compare.active) {
+      this.compare.fit();
+      return;
+    }
+    if (!this.editing()) this.camera.absorb(this.store, this.drawing?.radii ?? new Float32Array(0));
+    this.camera.fit(this.shownPositions(), this.shownRadii());
+    this.controls.showCameraMode("run");
+  }
+
+  /** The radii of the particles drawn now (the draft's or the simulated scene's). */
+  shownRadii(): Float32Array {
+    return (this.editing() ? this.draftDrawing : this.drawing)?.radii ?? new Float32Array(0);
+  }
+
+  setCameraMode(mode: CameraMode): void {
+    this.camera.setMode(mode);
   }
 
   /** The positions drawn now: the draft's while an edit is on its way, else the playhead's frame. */
@@ -611,11 +861,12 @@ class App {
   private drawFrame(k: number): void {
     if (!this.drawing || k >= this.store.count) return;
     const paths = this.drawing.paths.map((p) => this.store.trail(k, p.particle, p.points));
-    this.renderer.draw(this.store.positions(k), this.view, paths, this.strainFill(k));
+    this.renderer.draw(this.store.positions(k), this.view, paths, this.strainFill(k), k);
   }
 
   /** Whether the run has reached the scene's duration: the newest frame is its last step. */
   private finished(): boolean {
+    if (this.compare.runs) return this.compare.runs.finished();
     const n = this.store.count;
     return this.loaded !== null && n > 0 && this.store.stepAt(n - 1) >= this.loaded.num_steps;
   }
@@ -644,7 +895,7 @@ class App {
     const frame = editing ? -1 : this.playback.index;
     const first = this.store.count > 0 ? this.store.stepAt(0) : -1;
     const strain = this.strainBar.shown(this.hasTriangles()) ? this.strainRange() : 0;
-    return `${strain}|${frame}|${first}|${this.store.count > 0 ? this.store.stepAt(Math.min(frame, this.store.count - 1)) : -1}|${v.cx}|${v.cy}|${v.half}|${v.width}|${v.height}|${this.canvas.width}|${this.canvas.height}`;
+    return `${this.renderer.overlays.version}|${strain}|${frame}|${first}|${this.store.count > 0 ? this.store.stepAt(Math.min(frame, this.store.count - 1)) : -1}|${v.cx}|${v.cy}|${v.half}|${v.width}|${v.height}|${this.canvas.width}|${this.canvas.height}`;
   }
 
   draw(force = false): void {
@@ -693,19 +944,28 @@ class App {
       if (this.frameTimes.length > FRAME_TIMES_KEPT) this.frameTimes.splice(0, this.frameTimes.length - FRAME_TIMES_KEPT);
     }
     this.lastRaf = now;
-    this.playback.tick(this.store);
+    const dt = this.lastTick > 0 ? now - this.lastTick : 0;
+    this.lastTick = now;
+    const comparing = this.compare.active;
+    this.playback.tick(comparing ? this.compare.runs! : this.store);
     if (this.fitPending && (this.store.count > 0 || this.editor.scene.particles.length === 0)) {
       this.fitPending = false;
       this.fit();
     }
-    this.draw();
+    // Frames still arriving from the scene before an edit are not the new scene's run.
+    if (!this.editing()) this.camera.absorb(this.store, this.drawing?.radii ?? new Float32Array(0));
+    // A gesture in progress works in the view it started in.
+    if (this.tools.gesture.kind === "none" && !comparing) this.camera.tick(this.shownPositions(), this.shownRadii(), dt);
+    if (comparing) this.compare.draw(this.playback.index);
+    else this.draw();
     // A film of the run ends with it.
     if (this.recorder && !this.playback.playing && this.finished()) void this.toggleWebm();
     if (!this.playback.playing || now - this.lastUiUpdate >= PLAYING_UI_MS) {
       this.lastUiUpdate = now;
       this.controls.update();
       this.strainBar.update(this.hasTriangles() && !this.editing(), this.strainRange());
-      this.plots.update(now, this.playback.index);
+      if (comparing) this.compare.update(now, this.playback.index);
+      else this.plots.update(now, this.playback.index);
     }
     requestAnimationFrame(this.loop);
   };
@@ -729,6 +989,24 @@ class App {
       worldToScreen: (x: number, y: number) => app.view.worldToScreen(x, y),
       loadScene: (scene: Scene, play = true) => app.replaceScene(scene, "benchmark", play),
       fit: () => app.fit(),
+      /** The camera: its mode, whether the user took the view over, the run's box so far. */
+      get camera() { return { mode: app.camera.mode, manual: app.camera.manual, run: app.camera.runBounds }; },
+      setCameraMode: (mode: CameraMode) => app.setCameraMode(mode),
+      /** The plots' y tick labels as drawn, and which plot is shown larger. */
+      get plotTicks() { return app.plots.tickLabels(); },
+      get plotEnlarged() { return app.plots.enlarged; },
+      /** How many particles of the shown frame are not wholly on the canvas. */
+      outOfView: () => {
+        const xy = app.shownPositions();
+        const radii = app.shownRadii();
+        let out = 0;
+        for (let i = 0; i < xy.length / 2; i++) {
+          const [sx, sy] = app.view.worldToScreen(xy[2 * i]!, xy[2 * i + 1]!);
+          const r = (radii[i] ?? 0) * app.view.scale;
+          if (!(sx - r >= -0.5 && sx + r <= app.view.width + 0.5 && sy - r >= -0.5 && sy + r <= app.view.height + 0.5)) out++;
+        }
+        return out;
+      },
       dropConnection: () => app.connection.drop(),
       /** Mean ms of drawing the shown frame `repeats` times, waiting for the GPU each time. */
       timeDraw: (repeats = 20) => {
@@ -740,6 +1018,29 @@ class App {
           gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel); // waits for the drawing
         }
         return (performance.now() - t0) / repeats;
+      },
+      /**
+       * The picture as drawn now, read back from the canvas that shows it (the WebGL one, or
+       * the CPU one when the whole picture is drawn there): RGB rows from the top, base64.
+       */
+      readPicture: () => {
+        app.draw(true);
+        const r = app.renderer;
+        const cpu = $<HTMLCanvasElement>("#view-cpu");
+        const w = app.canvas.width;
+        const hgt = app.canvas.height;
+        let rgba: Uint8Array | Uint8ClampedArray;
+        if (r.lastCpu.whole) {
+          rgba = cpu.getContext("2d")!.getImageData(0, 0, w, hgt).data;
+        } else {
+          const raw = new Uint8Array(4 * w * hgt);
+          r.gl.readPixels(0, 0, w, hgt, r.gl.RGBA, r.gl.UNSIGNED_BYTE, raw); // in this task: the buffer is still there
+          rgba = new Uint8Array(raw.length);
+          for (let y = 0; y < hgt; y++) rgba.set(raw.subarray((hgt - 1 - y) * 4 * w, (hgt - y) * 4 * w), y * 4 * w);
+        }
+        let bin = "";
+        for (let i = 0; i < rgba.length; i += 0x8000) bin += String.fromCharCode(...rgba.subarray(i, i + 0x8000));
+        return { width: w, height: hgt, data: btoa(bin) };
       },
       get connected() { return app.connection.open; },
       /** How thin edges and small discs are drawn: the mode (settable), the GL renderer, and what the last frame did. */
@@ -764,6 +1065,23 @@ class App {
         get forceTypes() { return app.code.catalog.forces.map((f) => f.type); },
         get integrators() { return app.code.catalog.integrators; },
       },
+      /** Compare runs: whether it runs, the layout, each run (label, frames, failure, total energies) and the plotted lines. */
+      get compare() {
+        const runs = app.compare.runs;
+        return {
+          active: runs !== null,
+          layout: app.compare.view.layout,
+          /** The time and reference step of the comparison's frame under the playhead. */
+          t: runs && runs.count ? runs.t.data[Math.min(app.playback.index, runs.count - 1)] : null,
+          step: runs && runs.count ? runs.stepAt(Math.min(app.playback.index, runs.count - 1)) : null,
+          runs: runs ? runs.variants.map((v) => ({ label: v.label, frames: runs.stores[v.index]!.count, failure: runs.failures[v.index]?.message ?? null, total: Array.from(runs.stores[v.index]!.total.view()) })) : [],
+          plotted: app.compare.energy.plotted(),
+        };
+      },
+      /** The banner a shared link shows, and what the last Copy link did. */
+      get share() { return { banner: $("#share-banner").hidden ? null : $("#share-text").textContent, copied: app.lastShared }; },
+      /** The exercise open, its scene, whether a check runs, the ghost, the compare view's errors and mark. */
+      get exercises() { return app.exercises.state; },
     };
   }
 }

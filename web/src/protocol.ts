@@ -4,9 +4,17 @@
 
 // ---- binary frame layout and limits
 
+export const STUDY_LEVELS_MAX = 8;
+export const STUDY_INTEGRATORS_MAX = 5;
+export const FRAME_KIND_VARIANT = 3;
+export const VARIANT_PREFIX_BYTES = 8;
+export const COMPARE_MIN = 2;
+export const COMPARE_MAX = 4;
+export const COMPARE_DT_RATIO_MAX = 1000.0;
 export const WS_PATH = "/ws";
 export const FRAME_KIND_POSITIONS = 1;
 export const FRAME_KIND_FLUID = 2;
+export const FRAME_KIND_RIGID = 4;
 export const FLUID_LAYERS = ["dye", "u", "v", "pressure"];
 export const FRAME_HEADER_BYTES = 48;
 export const FRAME_OFFSETS = {
@@ -36,6 +44,20 @@ export interface CheckDerivativesMessage {
   type: "check_derivatives";
   /** echoed in the answer (derivatives or code_error) */
   id: number;
+}
+
+/**
+ * Check ``source`` against an exercise's reference on every one of its scenes.
+ *
+ * Run in the sandbox, off the session's stepping; answered by ``exercise_checked``.
+ */
+export interface CheckExerciseMessage {
+  type: "check_exercise";
+  /** echoed in the answer */
+  id: number;
+  /** the exercise's name, as `GET /api/exercises` gives it */
+  exercise: string;
+  source: string;
 }
 
 /** The user's code failed or hit a limit; frames sent before it are kept. */
@@ -106,6 +128,46 @@ export interface CodeProblem {
   during: string;
 }
 
+/** Back to the single run, where it was (answered by ``compare_ended`` and ``state``). */
+export interface CompareEndMessage {
+  type: "compare_end";
+}
+
+/** No comparison runs (any more): the single run is the session's again. */
+export interface CompareEndedMessage {
+  type: "compare_ended";
+  /** why: asked for, the scene changed, or what made it impossible to start */
+  reason: string;
+}
+
+/** A comparison started: frame 0 of every variant follows, then ``state``. */
+export interface CompareLoadedMessage {
+  type: "compare_loaded";
+  variants: VariantInfo[];
+  /** number of particles (the same in every variant) */
+  n: number;
+  /** strain values per frame (the same in every variant) */
+  triangles: number;
+  /** the largest dt: what the comparison's steps count */
+  dt: number;
+  /** steps of that dt in the scene's duration */
+  num_steps: number;
+}
+
+/**
+ * Run the session's scene as 2 to 4 variants at once, from t = 0, paused.
+ *
+ * Answered by ``compare_loaded`` and frame 0 of every variant (kind FRAME_KIND_VARIANT),
+ * or by ``compare_ended`` saying why not. Until ``compare_end`` (or a ``load`` or ``code``),
+ * play, pause, step, reset, speed and rate act on all variants in lock-step: the step count
+ * and ``state.step`` are steps of the largest dt, and each frame brings every variant that
+ * still runs to the same time. The single run waits where it was.
+ */
+export interface CompareMessage {
+  type: "compare";
+  variants: Variant[];
+}
+
 /** One entry where a force's derivative disagrees with its finite difference. */
 export interface DerivativeProblem {
   /** the force type (XML name) */
@@ -141,6 +203,63 @@ export interface DerivativesMessage {
 export interface ErrorMessage {
   type: "error";
   message: string;
+}
+
+/** The answer to ``check_exercise``: the report, or why there is none. */
+export interface ExerciseCheckedMessage {
+  type: "exercise_checked";
+  /** the `check_exercise` message this answers */
+  id: number;
+  report: ExerciseReport | null;
+  /** when `report` is null: why the check could not run */
+  message: string;
+}
+
+/** An exercise checked (``fosssim.exercises.CheckReport``). */
+export interface ExerciseReport {
+  exercise: string;
+  passed: boolean;
+  scenes: SceneCheckResult[];
+}
+
+/** ``GET /api/exercises/{name}``. */
+export interface ExerciseResponse {
+  name: string;
+  title: string;
+  theme: string;
+  order: number;
+  /** Markdown with $..$ and $$..$$ maths */
+  instructions: string;
+  /** the module the editor starts the exercise with */
+  stub: string;
+  scenes: ExerciseScene[];
+  /** a reference trajectory can be drawn as a ghost */
+  has_reference: boolean;
+}
+
+/** One scene of an exercise, read as the page loads scenes. */
+export interface ExerciseScene {
+  /** the scene file's name, e.g. 'two_springs.xml' */
+  name: string;
+  /** null when the built-ins cannot read it */
+  scene: Scene | null;
+  /** why `scene` is null */
+  problems: Problem[];
+}
+
+/** One exercise of ``GET /api/exercises``. */
+export interface ExerciseSummary {
+  /** what the routes and `check_exercise` call it */
+  name: string;
+  title: string;
+  theme: string;
+  /** its place in the course (the list is sorted by theme, then order) */
+  order: number;
+}
+
+/** ``GET /api/exercises``: the shipped exercises and those of ``--exercises`` folders. */
+export interface ExercisesResponse {
+  exercises: ExerciseSummary[];
 }
 
 /** ``POST /api/export``: answered with the file's text. */
@@ -333,9 +452,59 @@ export interface RateMessage {
   fps: number;
 }
 
+/** ``GET /api/exercises/{name}/reference/{scene}``: the right answer's trajectory. */
+export interface ReferenceResponse {
+  exercise: string;
+  scene: string;
+  /** particles */
+  n: number;
+  /** S: the trajectory has S + 1 states, step 0 first */
+  steps: number;
+  /** (S + 1) x N x 2, step-major, scene units */
+  positions: number[];
+}
+
 /** Back to frame 0 of the current scene, paused. */
 export interface ResetMessage {
   type: "reset";
+}
+
+/** One body of a rigid-body scene, as its frames move it. */
+export interface RigidBodyGeometry {
+  /** in body space: offsets (m) from the centre of mass at theta = 0, clockwise */
+  vertices: [number, number][];
+  /** M, kg */
+  mass: number;
+  /** I about the centre of mass, kg·m² */
+  inertia: number;
+  /** collision radius, m */
+  r: number;
+  fixed: boolean;
+}
+
+/** A rigid-body scene was loaded: frame 0 (kind FRAME_KIND_RIGID) follows. */
+export interface RigidLoadedMessage {
+  type: "rigid_loaded";
+  scene: RigidScene;
+  /** number of bodies; frames carry 6 float32 per body */
+  n: number;
+  dt: number;
+  /** steps of the scene's duration */
+  num_steps: number;
+  bodies: RigidBodyGeometry[];
+}
+
+/** ``POST /api/rigid/parse`` (a ``ParseRequest``): the file read as a rigid-body scene. */
+export interface RigidParseResponse {
+  scene: RigidScene;
+}
+
+/** ``GET /api/rigid/scenes/{name}``: a rigid-body demo or workspace file. */
+export interface RigidSceneResponse {
+  name: string;
+  scene: RigidScene;
+  /** of a workspace file: what it held when read (a hash of its bytes), to send back as a save's base_version */
+  version: string | null;
 }
 
 /** How users' code is run (``fosssim.sandbox.describe()``), as ``fosssim serve`` reports it. */
@@ -367,6 +536,24 @@ export interface SaveResponse {
   version: string | null;
 }
 
+/** How one scene of an exercise went (``fosssim.exercises.SceneCheck``). */
+export interface SceneCheckResult {
+  scene: string;
+  passed: boolean;
+  steps: number;
+  max_position_residual: number | null;
+  max_velocity_residual: number | null;
+  accumulated_position_residual: number | null;
+  accumulated_velocity_residual: number | null;
+  first_failing_step: number | null;
+  /** what differs, in words (which particle, which impulse) */
+  detail: string;
+  /** the user's code failed or hit a limit: the message, with its line */
+  error: string | null;
+  /** 1-based line of `error` in the user's module, when it names one */
+  error_line: number | null;
+}
+
 /** ``GET /api/scenes/{name}``. */
 export interface SceneResponse {
   name: string;
@@ -379,6 +566,8 @@ export interface SceneSummary {
   name: string;
   title: string;
   source: "demo" | "workspace";
+  /** what the scene should show (its <description>) */
+  description: string;
 }
 
 /** ``GET /api/scenes``: the demos, then the workspace's .xml/.json files. */
@@ -405,12 +594,126 @@ export interface StepMessage {
   count: number;
 }
 
+/** Stop the study ``id`` now (its process is ended); answered by its ``study_result``. */
+export interface StudyCancelMessage {
+  type: "study_cancel";
+  id: number;
+}
+
+export interface StudyConvergence {
+  integrator: string;
+  /** coarsest dt first */
+  points: StudyPoint[];
+  /** measured order; null with fewer than two points */
+  order: number | null;
+  /** indices of the points the order was fitted over */
+  fitted: number[];
+}
+
+export interface StudyPoint {
+  dt: number;
+  steps: number;
+  /** max position error at the end time; null where the run blew up or failed */
+  error: number | null;
+  failure: string;
+}
+
+export interface StudyProgressMessage {
+  type: "study_progress";
+  id: number;
+  /** fraction of the study's work done */
+  done: number;
+  /** what runs now, e.g. 'explicit-euler: dt = 0.005, 4000 steps' */
+  stage: string;
+}
+
+/**
+ * Study the session's current scene: a dt sweep (measured order) and/or the largest
+ * stable dt, for each integrator named (built-in ones; the scene is read with the
+ * built-in forces). Runs in a process of the server's own; answered by
+ * ``study_progress`` messages, then one ``study_result``. A new request cancels the
+ * running one (its ``study_result`` says ``cancelled``).
+ */
+export interface StudyRequestMessage {
+  type: "study_request";
+  /** echoed in study_progress and study_result */
+  id: number;
+  integrators: string[];
+  /** time steps of the sweep: dt, dt/2, ... dt/2^(levels-1) */
+  levels: number;
+  /** where errors are measured, s (null: the scene's duration) */
+  end_time: number | null;
+  convergence: boolean;
+  stability: boolean;
+}
+
+/** The end of study ``id``: its results, or why there are none. */
+export interface StudyResultMessage {
+  type: "study_result";
+  id: number;
+  status: "done" | "cancelled" | "failed";
+  /** why it failed, or what was cancelled */
+  message: string;
+  end_time: number | null;
+  /** how errors are measured */
+  norm: string;
+  /** what errors are measured against */
+  reference: string;
+  /** how the order is fitted */
+  fit_rule: string;
+  /** the blow-up criterion of the stability search */
+  criterion: string;
+  convergence: StudyConvergence[];
+  stability: StudyStability[];
+}
+
+export interface StudyStability {
+  integrator: string;
+  /** null: unstable already at the smallest dt tried */
+  largest_stable_dt: number | null;
+  /** null: stable at every dt tried */
+  smallest_unstable_dt: number | null;
+  summary: string;
+}
+
 /** One frame of the user's code in a traceback (frames of fosssim itself are cut). */
 export interface TracebackEntry {
   line: number;
   function: string;
   /** the source line */
   text: string;
+}
+
+/** One run of a comparison: the session's scene with another integrator and/or dt. */
+export interface Variant {
+  /** an integrator's name (null: the scene's) */
+  integrator: string | null;
+  /** the time step in seconds (null: the scene's) */
+  dt: number | null;
+}
+
+/** One variant stopped (blew up, or the user's code failed); the others go on. */
+export interface VariantFailedMessage {
+  type: "variant_failed";
+  variant: number;
+  /** why, for the legend */
+  message: string;
+  /** the variant's own step where it failed (its frames stop before it) */
+  step: number;
+  /** for a failure of the user's code */
+  problem: CodeProblem | null;
+}
+
+/** One run of a comparison, as it runs. */
+export interface VariantInfo {
+  /** the variant's number in its frames' prefix */
+  index: number;
+  /** e.g. "symplectic-euler, dt=0.01" */
+  label: string;
+  integrator: string;
+  dt: number;
+  /** its own steps of the scene's duration */
+  num_steps: number;
 }
 
 /** Collision handling. Defaults depend on the type (see ``Collision.defaults``). */
@@ -534,6 +837,85 @@ export interface ParticlePath {
   b: number;
 }
 
+/**
+ * A body: the indices of its vertices (>= 2, clockwise), velocity of its centre of mass
+ * (m/s), angular velocity (rad/s), collision radius ``r`` (m, > 0) and whether it is fixed
+ * (never integrated; it keeps its file velocity).
+ */
+export interface RigidBody {
+  vertices: number[];
+  vx: number;
+  vy: number;
+  omega: number;
+  r: number;
+  fixed: boolean;
+}
+
+/** Contact handling: detection (only "all-pairs") and the response to the contacts. */
+export interface RigidCollision {
+  detection: string;
+  response: string;
+}
+
+/** A uniform acceleration (m/s²): force M·g on every body. */
+export interface RigidGravity {
+  fx: number;
+  fy: number;
+}
+
+/** A rigid-body scene with every default filled in. */
+export interface RigidScene {
+  simtype: "rigid-body";
+  description: string;
+  duration: number;
+  /** <rigidbodyintegrator type=...> */
+  integrator: string;
+  /** <rigidbodyintegrator dt=...> (s) */
+  dt: number;
+  maxsimfreq: number;
+  viewport: Viewport | null;
+  vertices: RigidVertex[];
+  bodies: RigidBody[];
+  gravity: RigidGravity[];
+  springs: RigidSpring[];
+  winds: RigidWind[];
+  collision: RigidCollision | null;
+}
+
+/**
+ * A zero-mass spring between two points. ``i`` / ``j``: a body index, or -1 for a point
+ * fixed in the world at (pix, piy) / (pjx, pjy); for a body, the point is a body-space
+ * offset from its centre of mass at theta = 0. ``k`` in N/m, ``l0`` rest length in m.
+ */
+export interface RigidSpring {
+  i: number;
+  pix: number;
+  piy: number;
+  j: number;
+  pjx: number;
+  pjy: number;
+  k: number;
+  l0: number;
+}
+
+/** One mass point of the pool: position (m) at t = 0 and mass (kg, > 0). */
+export interface RigidVertex {
+  x: number;
+  y: number;
+  m: number;
+}
+
+/**
+ * Wind of velocity (fx, fy) (m/s) pushing on every edge in proportion ``beta`` (kg/(m·s))
+ * to the normal relative speed, sampled at ``pointsperedge`` points per edge.
+ */
+export interface RigidWind {
+  beta: number;
+  fx: number;
+  fy: number;
+  pointsperedge: number;
+}
+
 /** A whole scene, with every default filled in. */
 export interface Scene {
   description: string;
@@ -566,6 +948,10 @@ export interface Viewport {
 // ---- unions by "type"
 
 export type ClientMessage =
+  | StudyRequestMessage
+  | StudyCancelMessage
+  | CompareMessage
+  | CompareEndMessage
   | LoadMessage
   | PlayMessage
   | PauseMessage
@@ -576,8 +962,14 @@ export type ClientMessage =
   | CodeMessage
   | CheckDerivativesMessage
   | PaintMessage
+  | CheckExerciseMessage
 ;
 export type ServerMessage =
+  | StudyProgressMessage
+  | StudyResultMessage
+  | CompareLoadedMessage
+  | VariantFailedMessage
+  | CompareEndedMessage
   | LoadedMessage
   | ProblemsMessage
   | StateMessage
@@ -587,4 +979,6 @@ export type ServerMessage =
   | OutputMessage
   | DerivativesMessage
   | FluidLoadedMessage
+  | ExerciseCheckedMessage
+  | RigidLoadedMessage
 ;

@@ -11,7 +11,8 @@ from collections.abc import Sequence
 from fosssim.cli.common import CliError, report_errors
 
 # Subcommand modules, in the order --help lists them.
-COMMANDS = ["run", "grade", "convert", "demo", "mesh", "serve"]
+COMMANDS = ["run", "grade", "convert", "demo", "mesh", "study", "serve", "check",
+            "grade_all"]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -13,6 +13,7 @@ EXAMPLES = """examples:
   fosssim demo            # every demo
   fosssim demo --list
   fosssim demo cloth
+  fosssim demo rigid-box-stack   # the rigid-body page's demos run too
 """
 
 
@@ -26,14 +27,22 @@ def main(args: argparse.Namespace) -> int:
     from fosssim.demos import demo_names, load_demo
     from fosssim.simulation import Simulation
 
+    from fosssim.kinds.rigid.demos import RIGID_DEMOS
+
     names = demo_names()
     if args.list:
         for name in names:
             print(f"{name:<16} {load_demo(name).description}")
+        for name, make in RIGID_DEMOS.items():
+            print(f"{name:<16} {make().description}")
         return 0
-    if args.name is not None and args.name not in names:
-        raise CliError(f"no demo '{args.name}'; the demos are: {', '.join(names)}")
-    for name in [args.name] if args.name else names:
+    if args.name is not None and args.name not in names + list(RIGID_DEMOS):
+        raise CliError(f"no demo '{args.name}'; the demos are: "
+                       f"{', '.join(names + list(RIGID_DEMOS))}")
+    for name in [args.name] if args.name else names + list(RIGID_DEMOS):
+        if name in RIGID_DEMOS:
+            _run_rigid(name)
+            continue
         sim = Simulation(load_demo(name))
         e0 = sim.kinetic_energy() + sim.potential_energy()
         start = time.perf_counter()
@@ -45,3 +54,20 @@ def main(args: argparse.Namespace) -> int:
               f"{sim.num_steps:>5} steps of {sim.scene.integrator.type:<26} "
               f"{wall:6.2f} s   energy {e0:11.5g} -> {e1:11.5g}")
     return 0
+
+
+def _run_rigid(name: str) -> None:
+    """A rigid-body demo to its end, summarized like the others."""
+    from fosssim.kinds.rigid import RigidSimulation
+    from fosssim.kinds.rigid.demos import load_rigid_demo
+
+    sim = RigidSimulation(load_rigid_demo(name))
+    e0 = sum(sim.energies().values())
+    start = time.perf_counter()
+    for _ in range(sim.num_steps):
+        sim.step()
+    wall = time.perf_counter() - start
+    e1 = sum(sim.energies().values())
+    print(f"{name:<16} {sim.model.n:>6} bodies    {len(sim.scene.springs):>6} springs "
+          f"{sim.num_steps:>5} steps of {sim.scene.integrator:<26} "
+          f"{wall:6.2f} s   energy {e0:11.5g} -> {e1:11.5g}")

@@ -16,7 +16,9 @@ the submitted state k+1. Prints accumulated and maximum residuals of positions a
 velocities, the first failing step, and PASS or FAIL. Exit status 0 only on PASS.
 The submission may be a .bin written by the course's C++ program or by fosssim, or
 a fosssim .npz. Stable-fluids scenes are graded by their own rule: per step, the L1
-and maximum residuals of the velocity fields u and v."""
+and maximum residuals of the velocity fields u and v. Rigid-body scenes too: per
+step, the residuals of every body's X, theta, V and omega, and the file's masses,
+inertias, momenta and energies checked against its own states."""
 EXAMPLES = """examples:
   fosssim grade scene.xml mine.bin
   fosssim grade scene.xml mine.bin && echo passed
@@ -48,6 +50,9 @@ def main(args: argparse.Namespace) -> int:
     if scene.simtype == "stable-fluids":  # another kind of simulation: its own rule
         from fosssim.kinds.fluids.cli import grade_fluid_file
         return grade_fluid_file(args, scene, path)  # type: ignore[arg-type]
+    if scene.simtype == "rigid-body":
+        from fosssim.kinds.rigid.cli import grade_rigid_file
+        return grade_rigid_file(args, scene, path)  # type: ignore[arg-type]
     n = len(scene.particles)
     if path.suffix.lower() == ".npz":
         traj = read_npz(path)

@@ -33,6 +33,8 @@ and write the trajectory if -o is given: a .bin in the original program's format
 time, x, v, energies and momentum per frame.
 A stable-fluids scene writes the original's fluid frames (the velocity after
 diffusion, after advection and at the end of each step, the dye) or their .npz.
+A rigid-body scene writes the original's rigid-body file (each body's X, theta,
+V, omega, momenta and energies per step) or its .npz.
 
 With --code, the forces and integrators of a Python module join the built-ins (and
 replace those of the same name) for this run. The module runs in the same sandbox as
@@ -159,11 +161,18 @@ def _main(args: argparse.Namespace, out: Path | None) -> int:
         if scene.simtype == "stable-fluids":  # another kind of simulation: its own loop
             from fosssim.kinds.fluids.cli import run_fluid
             return run_fluid(args, scene, out)  # type: ignore[arg-type]
+        if scene.simtype == "rigid-body":
+            from fosssim.kinds.rigid.cli import run_rigid
+            return run_rigid(args, scene, out)  # type: ignore[arg-type]
         return _run(args, scene, _local_states(scene, None), out)
     from fosssim.kinds.fluids.xml import is_fluid_file
+    from fosssim.kinds.rigid.xml import is_rigid_file
     if is_fluid_file(args.scene):
         raise CliError("--code adds forces and integrators to particle systems; "
                        f"{args.scene} is a stable-fluids scene")
+    if is_rigid_file(args.scene):
+        raise CliError("--code adds forces and integrators to particle systems; "
+                       f"{args.scene} is a rigid-body scene")
     code_path = Path(args.code)
     source = _read_text(code_path, "code file")
     try:

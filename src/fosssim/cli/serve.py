@@ -25,6 +25,7 @@ EXAMPLES = """examples:
   fosssim serve                      # the demos, on http://127.0.0.1:8765/
   fosssim serve my-scenes/           # also the scenes in my-scenes/ (saved back there)
   fosssim serve --port 9000 --no-browser
+  fosssim serve --exercises my-exercises/   # my exercises beside the shipped ones
 """
 
 DEFAULT_PORT = 8765
@@ -48,6 +49,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--max-body", type=int, default=None, metavar="MIB",
                    help="largest request body (a scene to save, parse or export), in MiB "
                    "(default 40)")
+    p.add_argument("--exercises", action="append", default=[], metavar="DIR",
+                   help="a folder of exercises (or one exercise folder) to offer beside the "
+                   "shipped ones; may be given more than once")
     p.add_argument("--max-particles", type=int, default=None, metavar="N",
                    help="largest elastic body the scene builder's mesher makes (default 50,000)")
 
@@ -103,6 +107,7 @@ def main(args: argparse.Namespace) -> int:
         if not workspace.is_dir():
             raise CliError(f"{args.workspace} is a file, not a folder: give the folder that "
                            "holds your scenes")
+    exercise_dirs = _exercise_dirs(args.exercises)
     if args.port is not None and not 0 <= args.port <= 65535:
         raise CliError(f"--port must be between 0 and 65535, got {args.port}")
     request_limits = _request_limits(args)
@@ -119,7 +124,7 @@ def main(args: argparse.Namespace) -> int:
     threadpool_limits(1, user_api="blas")
     limits = _limits(args)
     app = create_app(workspace, limits=limits, spare_workers=args.spare_workers, prestart=True,
-                     **request_limits)
+                     exercise_dirs=exercise_dirs, **request_limits)
     # Per-message deflate off: compressing float32 frames costs far more than it saves.
     # Scenes arrive as one JSON message: allow big ones (a 10,000-particle cloth is ~4 MB).
     config = uvicorn.Config(app, log_level="warning", ws_per_message_deflate=False,
@@ -138,6 +143,24 @@ def main(args: argparse.Namespace) -> int:
     finally:
         sock.close()
     return 0
+
+
+def _exercise_dirs(dirs: list[str]) -> list[Path]:
+    """The --exercises folders, each checked to be a folder that holds exercises."""
+    from fosssim.cli.common import CliError
+    from fosssim.exercises import ExerciseError, find_exercises
+    out = []
+    for d in dirs:
+        path = Path(d)
+        if not path.is_dir():
+            raise CliError(f"--exercises {d}: " + ("is a file, not a folder of exercises"
+                                                  if path.exists() else "no such folder"))
+        out.append(path)
+    try:
+        find_exercises(out)  # a broken exercise folder is said now, not at the first page load
+    except ExerciseError as exc:
+        raise CliError(f"--exercises: {exc}") from None
+    return out
 
 
 def _limits(args: argparse.Namespace) -> Limits:

@@ -33,7 +33,6 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from fosssim.collisions import response
 from fosssim.collisions.broadphase import overlap
 from fosssim.collisions.geometry import (dot, edge_boxes, norm, particle_boxes,
                                          segment_closest, swept_boxes)
@@ -146,7 +145,8 @@ def detect(shapes: Shapes, st: StepMotion, kind: int, i: int, o: int) -> Hit | N
     if kind == PP:
         x2, d2 = st.motion(o)
         r = float(shapes.radii[i] + shapes.radii[o])
-        t = first_time(pp_polynomials(x1, x2, d1, d2, r))
+        polys = shapes.hooks.pp_polynomials if shapes.hooks is not None else pp_polynomials
+        t = first_time(polys(x1, x2, d1, d2, r))
         if not t <= 1.0:
             return None
         return t, _sub(_at(x2, d2, t), _at(x1, d1, t))
@@ -155,7 +155,8 @@ def detect(shapes: Shapes, st: StepMotion, kind: int, i: int, o: int) -> Hit | N
         x2, d2 = st.motion(a)
         x3, d3 = st.motion(b)
         r = float(shapes.radii[i] + shapes.edge_radii[o])
-        t = first_time(pe_polynomials(x1, x2, x3, d1, d2, d3, r))
+        polys = shapes.hooks.pe_polynomials if shapes.hooks is not None else pe_polynomials
+        t = first_time(polys(x1, x2, x3, d1, d2, d3, r))
         if not t <= 1.0:
             return None
         p1, p2, p3 = _at(x1, d1, t), _at(x2, d2, t), _at(x3, d3, t)
@@ -167,7 +168,8 @@ def detect(shapes: Shapes, st: StepMotion, kind: int, i: int, o: int) -> Hit | N
         return t, n
     p = (float(shapes.hp_points[o, 0]), float(shapes.hp_points[o, 1]))
     nh = (float(shapes.hp_normals[o, 0]), float(shapes.hp_normals[o, 1]))
-    t = first_time(ph_polynomials(x1, d1, p, nh, float(shapes.radii[i])))
+    polys = shapes.hooks.ph_polynomials if shapes.hooks is not None else ph_polynomials
+    t = first_time(polys(x1, d1, p, nh, float(shapes.radii[i])))
     if not t <= 1.0:
         return None
     s = _dot(_sub(_sub(p, x1), (t * d1[0], t * d1[1])), nh) / _dot(nh, nh)
@@ -186,7 +188,8 @@ def apply_response(shapes: Shapes, qs: FloatArray, qe: FloatArray, qe_out: Float
     if kind == PP:
         who = [i, o]
         u = (qe[who] - qs[who]) / dt
-        dv = response.particle_particle(M[i:i + 1], M[o:o + 1], u[0:1], u[1:2], nhat, cfactor)
+        dv = shapes.responses.particle_particle(M[i:i + 1], M[o:o + 1], u[0:1], u[1:2],
+                                                nhat, cfactor)
     elif kind == PE:
         a, b = (int(k) for k in shapes.edges[o])
         who = [i, a, b]
@@ -194,12 +197,12 @@ def apply_response(shapes: Shapes, qs: FloatArray, qe: FloatArray, qe_out: Float
         x = qs[who] + t * dt * u  # positions at the time of contact
         e = x[2] - x[1]
         alpha = min(1.0, max(0.0, float(np.dot(x[0] - x[1], e) / np.dot(e, e))))
-        dv = response.particle_edge(M[i:i + 1], M[a:a + 1], M[b:b + 1], u[0:1], u[1:2],
-                                    u[2:3], np.array([alpha]), nhat, cfactor)
+        dv = shapes.responses.particle_edge(M[i:i + 1], M[a:a + 1], M[b:b + 1], u[0:1],
+                                            u[1:2], u[2:3], np.array([alpha]), nhat, cfactor)
     else:
         who = [i]
         u = (qe[who] - qs[who]) / dt
-        dv = (response.particle_halfplane(M[i:i + 1], u, nhat, cfactor),)
+        dv = (shapes.responses.particle_halfplane(M[i:i + 1], u, nhat, cfactor),)
     moved = []
     for k, d in zip(who, dv):
         if not shapes.fixed[k]:

@@ -15,7 +15,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from fosssim.collisions import broadphase
+from fosssim.collisions import broadphase, response
+from fosssim.collisions.hooks import hooks_for
 from fosssim.collisions.geometry import (edge_boxes, halfplane_vectors, norm, particle_boxes,
                                          segment_closest)
 from fosssim.collisions.response import response_masses
@@ -44,6 +45,10 @@ class Shapes:
         self.mass = system.m[0::2].copy()
         self.M = response_masses(self.mass, self.fixed)  # inf for fixed particles
         self.detect = broadphase.detector(system.scene.collisiondetection)
+        # A user's per-contact pieces (collisions/hooks.py), None for the built-ins; the
+        # impulse formulas the handlers call: the response module, or the user's.
+        self.hooks = hooks_for(system)
+        self.responses = self.hooks.responses if self.hooks is not None else response
 
 
 class ImpulseHandler:

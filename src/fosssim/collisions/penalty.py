@@ -63,6 +63,11 @@ class PenaltyForce(Force):
         if len(c) == 0:
             return
         g = (self.k * gap / c.dist)[:, None] * c.n  # +grad U on the obstacle's side
+        hooks = self.shapes.hooks
+        if hooks is not None and hooks.penalty:  # a user's per-pair gradient (hooks.py)
+            hooks.add_penalty_gradient(self.shapes, c, x.reshape(-1, 2), self.k, self.h,
+                                       grad, g)
+            return
         # The particle gets -g, the other particle +g, an edge's ends (1 - alpha) g and
         # alpha g; added in visiting order, as the original's loop adds them.
         pp, pe = np.flatnonzero(c.kind == PP), np.flatnonzero(c.kind == PE)

@@ -13,7 +13,6 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from fosssim.collisions import response
 from fosssim.collisions.geometry import dot
 from fosssim.collisions.narrowphase import ImpulseHandler, overlaps
 from fosssim.impulse import PE, PP, Impulse
@@ -41,7 +40,7 @@ class SimpleCollisions(ImpulseHandler):
             if kind == PP:
                 if not dot(V[i] - V[o], n[0]) > 0:
                     continue
-                d1, d2 = response.particle_particle(M[i:i + 1], M[o:o + 1], V[i:i + 1],
+                d1, d2 = s.responses.particle_particle(M[i:i + 1], M[o:o + 1], V[i:i + 1],
                                                     V[o:o + 1], nhat, self.cfactor)
                 V[i] += d1[0]
                 V[o] += d2[0]
@@ -51,7 +50,7 @@ class SimpleCollisions(ImpulseHandler):
                 ve = V[a] + alpha[0] * (V[b] - V[a])
                 if not dot(V[i] - ve, n[0]) > 0:
                     continue
-                d1, d2, d3 = response.particle_edge(M[i:i + 1], M[a:a + 1], M[b:b + 1],
+                d1, d2, d3 = s.responses.particle_edge(M[i:i + 1], M[a:a + 1], M[b:b + 1],
                                                     V[i:i + 1], V[a:a + 1], V[b:b + 1],
                                                     alpha, nhat, self.cfactor)
                 V[i] += d1[0]
@@ -60,7 +59,7 @@ class SimpleCollisions(ImpulseHandler):
             else:
                 if not dot(V[i], n[0]) > 0:
                     continue
-                V[i] += response.particle_halfplane(M[i:i + 1], V[i:i + 1], nhat,
+                V[i] += s.responses.particle_halfplane(M[i:i + 1], V[i:i + 1], nhat,
                                                     self.cfactor)[0]
             out.append(Impulse(kind, i, o, (float(n[0, 0]), float(n[0, 1])), 0.0))
         return out

@@ -7,8 +7,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from fosssim import kernels
 from fosssim.forces.base import (EYE2, FloatArray, Force, Instances, IntArray, Param, outer,
                                  pair_blocks, pair_geometry)
+from fosssim.kernels import pairs
+from fosssim.kernels.blocks import Blocks, split
 from fosssim.sparse import Scatter, Triplets, local_pattern, pair_dofs
 
 if TYPE_CHECKING:
@@ -33,12 +36,22 @@ class SpringForce(Force):
         edge = self.column(instances, "edge", np.int64)
         self.i = system.edges[edge, 0].copy()
         self.j = system.edges[edge, 1].copy()
-        self.k = self.column(instances, "k")
-        self.l0 = self.column(instances, "l0")
-        self.b = self.column(instances, "b")
+        self.k = np.ascontiguousarray(self.column(instances, "k"))
+        self.l0 = np.ascontiguousarray(self.column(instances, "l0"))
+        self.b = np.ascontiguousarray(self.column(instances, "b"))
         self.damped = bool(np.any(self.b != 0))
         self.size = 2 * system.n
-        self.scatter = Scatter.pairs(self.i, self.j, self.size)
+
+    @cached_property
+    def scatter(self) -> Scatter:
+        """The plain path's scatter of per-spring vectors; built on first use only."""
+        return Scatter.pairs(self.i, self.j, self.size)
+
+    @cached_property
+    def blocks(self) -> Blocks:
+        """The compiled path's split of the particles (speed only: the sums do not change)."""
+        n = self.size // 2
+        return split(self.i, self.j, n, kernels.threads_for(self.i.size + n))
 
     @cached_property
     def pattern(self) -> tuple[IntArray, IntArray]:
@@ -50,14 +63,15 @@ class SpringForce(Force):
         return float(np.sum(0.5 * self.k * (l - self.l0) ** 2))
 
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
-        _, l, n = pair_geometry(x, self.i, self.j)
-        # +grad U on j is k (l - l0) n; on i the opposite.
-        g = (self.k * (l - self.l0))[:, None] * n
-        if self.damped:
-            V = v.reshape(-1, 2)
-            dv = V[self.j] - V[self.i]
-            g += (self.b * np.einsum("ki,ki->k", n, dv))[:, None] * n
-        grad += self.scatter(g)
+        # +grad U on j is k (l - l0) n (+ damping); on i the opposite.
+        compiled = kernels.compiled()
+        if compiled is not None and grad.flags.c_contiguous:
+            compiled.pairs_add(compiled.SPRING, np.ascontiguousarray(x, np.float64),
+                               np.ascontiguousarray(v, np.float64), self.i, self.j, self.k,
+                               self.l0, self.b, self.damped, self.blocks, grad)
+            return
+        grad += self.scatter(pairs.spring_gradients(x, v, self.i, self.j, self.k, self.l0,
+                                                    self.b, self.damped))
 
     def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
         _, l, n = pair_geometry(x, self.i, self.j)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -34,19 +35,49 @@ def system_matrix(system: System, x: FloatArray, v: FloatArray, dt: float) -> sp
 def solve(system: System, A: sp.csc_matrix, b: FloatArray) -> FloatArray:
     """Solve A y = b for a matrix from :func:`system_matrix`.
 
-    Small systems: dense LU. Large symmetric ones (no damped springs): sparse LDL^T
-    (qdldl) whose symbolic factorization is kept between steps, since the pattern
-    does not change. Otherwise, or if LDL^T meets a zero pivot: sparse LU (SuperLU).
+    Small systems: dense LU. Large symmetric ones (no damped springs): sparse Cholesky
+    (CHOLMOD, where scikit-sparse is installed) or else sparse LDL^T (qdldl), whose
+    symbolic factorizations are kept between steps, since the pattern does not change;
+    LDL^T also where A is not positive definite. Otherwise, or if LDL^T meets a zero
+    pivot: sparse LU (SuperLU).
     """
     if A.shape[0] <= DENSE_LIMIT:
         return np.linalg.solve(A.toarray(), b)
     asm = system.assembler
     if asm.is_symmetric(A):
-        y = _ldlt_solve(system, asm.upper(A), asm.pattern_version, b)
+        y = _cholesky_solve(system, A, asm.pattern_version, b)
+        if y is None:
+            y = _ldlt_solve(system, asm.upper(A), asm.pattern_version, b)
         if y is not None:
             return y
     return spla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                      options={"SymmetricMode": True}).solve(b)
+
+
+def _cholesky_solve(system: System, A: sp.csc_matrix, version: int,
+                    b: FloatArray) -> FloatArray | None:
+    """CHOLMOD's supernodal Cholesky (scikit-sparse), the symbolic analysis kept while the
+    pattern stays; None where scikit-sparse is not installed or A is not positive definite
+    (then LDL^T). Several times faster than LDL^T on cloth-sized systems: it factors
+    dense supernodes with BLAS where qdldl goes column by column."""
+    try:
+        from sksparse.cholmod import CholmodError, analyze
+    except ImportError:
+        return None
+    cache: dict[str, Any] = system.__dict__.setdefault("_cholmod", {})
+    try:
+        with warnings.catch_warnings():
+            # the index type conversion it warns about costs a copy, nothing else
+            warnings.simplefilter("ignore")
+            if cache.get("version") != version:
+                cache["factor"] = analyze(A, mode="supernodal")
+                cache["version"] = version
+            factor = cache["factor"]
+            factor.cholesky_inplace(A)
+            y = factor(b)
+    except CholmodError:  # not positive definite (a compressed stiff spring): LDL^T then
+        return None
+    return y if np.all(np.isfinite(y)) else None
 
 
 def _ldlt_solve(system: System, upper: sp.csc_matrix, version: int,

@@ -19,19 +19,21 @@ from fosssim.scene import ForceSpec, Problem, Scene, SceneError, check
 # Imported here, not where used: the sandbox's workers import their modules before they
 # lose the file system.
 from fosssim.kinds.fluids import json as fluid_json
+from fosssim.kinds.rigid import json as rigid_json
 
 if TYPE_CHECKING:
     from fosssim.kinds.fluids.scene import FluidScene
+    from fosssim.kinds.rigid.scene import RigidScene
 
 __all__ = ["scene_to_json", "scene_to_dict", "parse_scene_json", "scene_from_dict",
            "read_scene_json", "write_scene_json"]
 
 
-def scene_to_dict(scene: Scene | FluidScene) -> dict[str, Any]:
+def scene_to_dict(scene: Scene | FluidScene | RigidScene) -> dict[str, Any]:
     return scene.model_dump(mode="json")
 
 
-def scene_to_json(scene: Scene | FluidScene, indent: int | None = 1) -> str:
+def scene_to_json(scene: Scene | FluidScene | RigidScene, indent: int | None = 1) -> str:
     return json.dumps(scene_to_dict(scene), indent=indent)
 
 
@@ -55,10 +57,11 @@ def _problem_from_pydantic(err: dict[str, Any], file: str | None) -> Problem:
 
 
 def scene_from_dict(data: Any, file: str | None = None,
-                    catalogue: Catalogue | None = None) -> Scene | FluidScene:
+                    catalogue: Catalogue | None = None) -> Scene | FluidScene | RigidScene:
     """Validate a JSON-decoded scene; raise :class:`SceneError` with every problem.
 
-    ``"simtype": "stable-fluids"`` makes it a fluid scene (``FluidScene``).
+    ``"simtype": "stable-fluids"`` makes it a fluid scene (``FluidScene``),
+    ``"simtype": "rigid-body"`` a rigid-body scene (``RigidScene``).
     """
     if not isinstance(data, dict):
         raise SceneError(Problem("scene", None, None,
@@ -66,6 +69,8 @@ def scene_from_dict(data: Any, file: str | None = None,
                                  file=file))
     if data.get("simtype") == "stable-fluids":  # the kinds are chosen by simtype
         return fluid_json.fluid_scene_from_dict(data, file)
+    if data.get("simtype") == "rigid-body":
+        return rigid_json.rigid_scene_from_dict(data, file)
     try:
         scene = Scene.model_validate(data)
     except ValidationError as exc:

@@ -18,10 +18,10 @@ impulses (simple, continuous-time, hybrid).
 from __future__ import annotations
 
 import struct
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import BinaryIO
+from typing import Any, BinaryIO
 
 import numpy as np
 from numpy.typing import NDArray
@@ -53,6 +53,34 @@ class Trajectory:
     @property
     def num_frames(self) -> int:
         return int(self.x.shape[0])
+
+
+def read_trajectory_bytes(path: Path) -> bytes:
+    """The bytes of the trajectory file at ``path``; TrajectoryError when it cannot be read."""
+    try:
+        return path.read_bytes()
+    except OSError as exc:
+        raise TrajectoryError(f"cannot read trajectory {path}: {exc.strerror}") from None
+
+
+def load_npz(path: str | Path, need: tuple[str, ...], what: str) -> Any:
+    """The arrays of the .npz at ``path`` (``np.load``'s mapping); TrajectoryError when it
+    cannot be read or lacks any of ``need`` (then it is "not a fosssim ``what`` .npz")."""
+    try:
+        z = np.load(path)
+    except (OSError, ValueError) as exc:
+        raise TrajectoryError(f"cannot read {path} as .npz: {exc}") from None
+    missing = [k for k in need if k not in z]
+    if missing:
+        raise TrajectoryError(f"{path} has no {', '.join(missing)} array(s); "
+                              f"not a fosssim {what} .npz")
+    return z
+
+
+def save_npz(path: str | Path, arrays: Mapping[str, NDArray[np.generic]]) -> None:
+    """Write ``arrays`` as an uncompressed .npz at exactly ``path`` (no suffix added)."""
+    with open(path, "wb") as f:
+        np.savez(f, **arrays)
 
 
 def _impulses_bytes(impulses: list[Impulse]) -> bytes:
@@ -89,10 +117,7 @@ def write_bin(path: str | Path, x: FloatArray, v: FloatArray,
 def read_bin(path: str | Path, n: int, with_impulses: bool) -> Trajectory:
     """Read a binary trajectory of ``n`` particles; raise TrajectoryError if it doesn't fit."""
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise TrajectoryError(f"cannot read trajectory {path}: {exc.strerror}") from None
+    data = read_trajectory_bytes(path)
     if n == 0:
         raise TrajectoryError(f"{path}: the scene has no particles, so there is nothing to read")
     state = 32 * n  # x and v: 4N float64
@@ -165,8 +190,7 @@ class NpzWriter:
         if self.with_impulses:
             arrays["impulses"] = np.array(self.impulses, dtype=np.float64).reshape(-1, 6)
             arrays["impulse_time"] = np.array(self.impulse_time, dtype=np.float64)
-        with open(path, "wb") as f:
-            np.savez(f, **arrays)
+        save_npz(path, arrays)
 
 
 def read_npz(path: str | Path) -> Trajectory:

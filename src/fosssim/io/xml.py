@@ -25,9 +25,11 @@ from fosssim.scene import (Collision, Color, Edge, ForceSpec, Halfplane,
 # Imported here, not where used: the sandbox's workers import their modules before they
 # lose the file system.
 from fosssim.kinds.fluids import xml as fluid_xml
+from fosssim.kinds.rigid import xml as rigid_xml
 
 if TYPE_CHECKING:
     from fosssim.kinds.fluids.scene import FluidScene
+    from fosssim.kinds.rigid.scene import RigidScene
 
 __all__ = ["read_scene", "parse_scene", "write_scene", "scene_to_xml", "update_xml"]
 
@@ -46,6 +48,9 @@ class Element:
     start: int = 0  # the tag's text is text[start:end]; closed is False for <x ...> (not />)
     end: int = 0
     closed: bool = True
+    # rigid-body elements only: every (value, line) of an attribute given more than once, in
+    # order (<rigidbody p="0" p="1" ...>); ``attrs`` keeps the first, as the original does
+    repeated: dict[str, list[tuple[str, int]]] = field(default_factory=dict)
 
 
 _NAME = re.compile(r"[A-Za-z_][\w.\-:]*")
@@ -149,9 +154,14 @@ class _Tokens:
             name = a.group(1)
             value = a.group(2) if a.group(2) is not None else a.group(3)
             if name in elem.attrs:
-                raise self.fail(pos, f"in <{elem.name}>: attribute '{name}' given twice")
-            elem.attrs[name] = value
-            elem.attr_lines[name] = self.line(pos)
+                if not elem.name.startswith("rigidbody"):
+                    raise self.fail(pos, f"in <{elem.name}>: attribute '{name}' given twice")
+                # The original reads a body's vertices as a repeated attribute p
+                elem.repeated.setdefault(name, [(elem.attrs[name], elem.attr_lines[name])]).append(
+                    (value, self.line(pos)))
+            else:
+                elem.attrs[name] = value
+                elem.attr_lines[name] = self.line(pos)
             pos = a.end()
 
 
@@ -307,11 +317,12 @@ _SINGLETONS = ("duration", "integrator", "maxsimfreq", "description", "viewport"
 
 
 def parse_scene(text: str, file: str = "<string>", warn: Warn | None = None,
-                catalogue: Catalogue | None = None) -> Scene | FluidScene:
+                catalogue: Catalogue | None = None) -> Scene | FluidScene | RigidScene:
     """Parse scene XML text; raise :class:`SceneError` naming every problem found.
 
     Force elements are those of ``catalogue`` (default: ``fosssim.catalogue.default()``).
-    A ``<simtype type="stable-fluids">`` document is a fluid scene (``FluidScene``).
+    A ``<simtype type="stable-fluids">`` document is a fluid scene (``FluidScene``), a
+    ``<simtype type="rigid-body">`` one a rigid-body scene (``RigidScene``).
     """
     known = catalogue if catalogue is not None else cat.default()
     root, children = _Tokens(text, file).elements()
@@ -321,6 +332,8 @@ def parse_scene(text: str, file: str = "<string>", warn: Warn | None = None,
                                  line=root.line, file=file))
     if fluid_xml.is_fluid_document(children):  # the kinds are chosen by <simtype>
         return fluid_xml.parse_fluid_scene(root, children, file, warn)
+    if rigid_xml.is_rigid_document(children):
+        return rigid_xml.parse_rigid_scene(root, children, file, warn)
     r = _Reader(file, warn, known)
     try:
         return _read_children(r, root, children, file, known)
@@ -375,8 +388,8 @@ def _read_children(r: _Reader, root: Element, children: list[Element], file: str
                           '(<simtype type="stable-fluids"/>), not to a particle system')
             elif theme is not None:
                 r.index(e)
-                r.problem(e, None, None, f"<{name}> belongs to {theme} scenes, "
-                          "which are not supported yet")
+                r.problem(e, None, None, f"<{name}> belongs to {theme} scenes "
+                          f'(<simtype type="{theme}"/>), not to a particle system')
             else:
                 r.warn(f"{file}:{e.line}: unknown element <{name}> is ignored")
     for what in ("integrator", "duration"):
@@ -453,7 +466,7 @@ def _locate(r: _Reader, p: Problem) -> Problem:
 
 
 def read_scene(path: str | Path, warn: Warn | None = None,
-               catalogue: Catalogue | None = None) -> Scene | FluidScene:
+               catalogue: Catalogue | None = None) -> Scene | FluidScene | RigidScene:
     """Read a scene file; raise :class:`SceneError` (naming the file) on any problem."""
     path = Path(path)
     try:
@@ -489,10 +502,12 @@ def _tag(name: str, attrs: dict[str, Any]) -> str:
     return f"  <{name} {' '.join(parts)}/>"
 
 
-def scene_to_xml(scene: Scene | FluidScene) -> str:
+def scene_to_xml(scene: Scene | FluidScene | RigidScene) -> str:
     """The scene as FOSSSim XML; reading it back gives an equal Scene."""
     if scene.simtype == "stable-fluids":
         return fluid_xml.fluid_scene_to_xml(scene)  # type: ignore[arg-type]
+    if scene.simtype == "rigid-body":
+        return rigid_xml.rigid_scene_to_xml(scene)  # type: ignore[arg-type]
     out = ["<scene>"]
     if scene.description:
         out.append(_tag("description", {"text": scene.description}))
@@ -527,7 +542,7 @@ def scene_to_xml(scene: Scene | FluidScene) -> str:
     return "\n".join(out) + "\n"
 
 
-def write_scene(scene: Scene | FluidScene, path: str | Path) -> None:
+def write_scene(scene: Scene | FluidScene | RigidScene, path: str | Path) -> None:
     """Write atomically: a failure leaves any existing file as it was."""
     from fosssim.io.files import write_atomic
     write_atomic(Path(path), scene_to_xml(scene).encode("utf-8"))
@@ -579,6 +594,8 @@ def update_xml(old_text: str, scene: Scene, catalogue: Catalogue | None = None) 
     element (it does not read, or holds elements inside others), or the result would not
     read back as ``scene``, the whole scene is written afresh (``scene_to_xml``).
     """
+    if scene.simtype != "particle-system":  # other kinds are written afresh
+        return scene_to_xml(scene)
     try:
         return _update(old_text, scene, catalogue)
     except SceneError:
@@ -589,6 +606,8 @@ def _update(old_text: str, scene: Scene, catalogue: Catalogue | None) -> str:
     from fosssim.io.json import scene_to_dict
     known = catalogue if catalogue is not None else cat.default()
     old = parse_scene(old_text, catalogue=known)
+    if old.simtype != "particle-system":
+        return scene_to_xml(scene)
     root, children = _Tokens(old_text, "<old>").elements()
     if not all(e.closed for e in children):
         return scene_to_xml(scene)

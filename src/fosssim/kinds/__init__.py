@@ -8,10 +8,16 @@ arrays and constants), a state, a pure ``step(model, state)``, read-outs, the
 course's trajectory format and its grading rule.
 
 - :mod:`fosssim.kinds.fluids`: stable fluids (Theme 5), ``simtype="stable-fluids"``.
+- :mod:`fosssim.kinds.rigid`: rigid bodies (Theme 3), ``simtype="rigid-body"``.
+
+What every kind does the same way sits beside the packages: :mod:`~fosssim.kinds.reading`
+(the XML reader's shared parts), :mod:`~fosssim.kinds.stepping` (the step loop's
+bookkeeping), :mod:`~fosssim.kinds.running` (the ``run`` / ``grade`` plumbing).
 """
 
 from __future__ import annotations
 
-__all__ = ["FLUIDS"]
+__all__ = ["FLUIDS", "RIGID"]
 
 FLUIDS = "stable-fluids"
+RIGID = "rigid-body"

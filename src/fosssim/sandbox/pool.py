@@ -22,6 +22,7 @@ from collections import deque
 from pathlib import Path
 from typing import Any
 
+from fosssim import kernels
 from fosssim.sandbox import wire
 from fosssim.sandbox.limits import NOBODY, Limits
 from fosssim.sandbox.probe import Capabilities, probe
@@ -66,10 +67,18 @@ def _env() -> dict[str, str]:
            "PYTHONDONTWRITEBYTECODE": "1", "PYTHONNOUSERSITE": "1",
            "PYTHONUNBUFFERED": "1"}
     # Kept: which OpenBLAS kernel is safe on this processor, and where a test put fosssim.
-    for k in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE", "PYTHONPATH"):
+    for k in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE"):
         if k in os.environ:
             env[k] = os.environ[k]
+    if _pythonpath():
+        env["PYTHONPATH"] = os.pathsep.join(_pythonpath())
     return env
+
+
+def _pythonpath() -> list[str]:
+    """$PYTHONPATH's entries made absolute: the worker starts in another folder, where a
+    relative entry (``PYTHONPATH=src``) would name nothing, and bubblewrap mounts by path."""
+    return [os.path.abspath(p) for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
 
 
 def hard_seconds(seconds: float) -> float:
@@ -199,7 +208,7 @@ def _bwrap_argv(caps: Capabilities, tmpdir: str) -> list[str]:
             ro.append(p)
     for p in {sys.prefix, sys.base_prefix, sys.exec_prefix,
               str(Path(fosssim.__file__).resolve().parent),
-              *os.environ.get("PYTHONPATH", "").split(os.pathsep)}:
+              *_pythonpath()}:
         if p and os.path.exists(p) and not any(p == r or p.startswith(r + "/") for r in ro):
             ro.append(p)
     for p in sorted(ro):
@@ -441,6 +450,9 @@ class WorkerPool:
         self._lock = threading.Lock()
         self.live: set[WorkerProcess] = set()
         self.closed = False
+        # Fills the compiled kernels' disk cache (once a process), so that every worker,
+        # which sees the package read-only, loads them instead of compiling them.
+        kernels.warm()
         self._fill()
         threading.Thread(target=self._watch, name="fosssim-sandbox-watch", daemon=True).start()
 

@@ -243,6 +243,19 @@ class SandboxRun:
         reply, payload = self._step(msg, f"step {self.step_index + 1}", page=False)
         return [self._full(f) for f in self._split(reply, payload, page=False)]
 
+    def step_from(self, xs: NDArray[np.float64], vs: NDArray[np.float64],
+                  start: int = 0) -> list[FullFrame]:
+        """One step from each of the K states ``xs``, ``vs`` ((K, 2N)), the first being step
+        ``start``: K whole frames (the exercise checker grades each against the reference)."""
+        msg = {"type": "step_from", "start": start,
+               "x": np.asarray(xs, dtype=np.float64).tolist(),
+               "v": np.asarray(vs, dtype=np.float64).tolist()}
+        reply, payload = self._step(msg, f"step {start + 1}", page=False)
+        frames = [self._full(f) for f in self._split(reply, payload, page=False)]
+        if len(frames) != len(xs):
+            self._broken(f"{len(frames)} frames for {len(xs)} states")
+        return frames
+
     def _full(self, data: bytes) -> FullFrame:
         n2 = 2 * self.n
         if len(data) < _FULL_HEADER.size + 16 * n2:

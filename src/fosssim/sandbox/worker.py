@@ -49,8 +49,12 @@ import encodings.idna, encodings.ascii, encodings.latin_1, encodings.utf_8  # no
 
 import fosssim  # noqa: E402
 import fosssim.collisions  # noqa: E402,F401
+# The handlers are imported where a scene needs them; here, before the files go.
+import fosssim.collisions.ccd, fosssim.collisions.hybrid  # noqa: E402,E401,F401
+import fosssim.collisions.penalty, fosssim.collisions.simple  # noqa: E402,E401,F401
 import fosssim.forces  # noqa: E402,F401
 import fosssim.integrators  # noqa: E402,F401
+import fosssim.kernels  # noqa: E402,F401
 from fosssim import derivatives as _derivatives_module  # noqa: E402,F401
 from fosssim.catalogue import Catalogue  # noqa: E402
 from fosssim.io.json import scene_from_dict, scene_to_dict  # noqa: E402
@@ -259,6 +263,8 @@ class Worker:
             self.advance(0, 1, bool(msg.get("full")))
         elif kind == "check_derivatives":
             self.check_derivatives()
+        elif kind == "step_from":
+            self.step_from(msg)
         else:
             self.reply({"type": "error", "message": f"unknown request {kind!r}"})
 
@@ -317,6 +323,29 @@ class Worker:
         self.reply({"type": "frames", "frames": _sizes(frames), "step": stepper.step_index},
                    b"".join(frames))
 
+    def step_from(self, msg: dict[str, Any]) -> None:
+        """One step from each given state (the exercise checker's request): ``x``, ``v`` are
+        lists of K flat states, ``start`` the step index of the first; answers K whole frames."""
+        stepper = self.stepper
+        assert stepper is not None
+        sim = stepper.sim
+        frames: list[bytes] = []
+        start = int(msg.get("start", 0))
+        k = 0
+        try:
+            xs = np.asarray(msg["x"], dtype=np.float64).reshape(-1, 2 * stepper.n)
+            vs = np.asarray(msg["v"], dtype=np.float64).reshape(-1, 2 * stepper.n)
+            for k in range(len(xs)):
+                sim.set_state(xs[k], vs[k], start + k)
+                with np.errstate(all="ignore"):  # a state gone NaN is graded, not warned about
+                    sim.step()
+                frames.append(_full_frame(stepper))
+        except BaseException as exc:  # noqa: BLE001 - the user's code failed in the step
+            self.fail(exc, f"step {start + k + 1}", frames)
+            return
+        self.reply({"type": "frames", "frames": _sizes(frames), "step": start + len(frames)},
+                   b"".join(frames))
+
     def check_derivatives(self) -> None:
         from fosssim.derivatives import check_derivatives
         stepper = self.stepper
@@ -354,6 +383,9 @@ def main(argv: list[str]) -> int:
     in_fd, out_fd = int(argv[0]), int(argv[1])
     as_root = os.getuid() == 0
     tmpdir = os.getcwd()
+    # The compiled kernels are loaded (or compiled) now: after ``confine`` the disk cache
+    # cannot be read, nor numba's threads started (one thread: see warm).
+    fosssim.kernels.warm(parallel=False)
     wire.send(out_fd, {"type": "ready", "pid": os.getpid()})
     try:
         msg, _ = wire.receive(in_fd)

@@ -16,7 +16,7 @@ import asyncio
 import functools
 import logging
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from contextlib import asynccontextmanager
 from pathlib import Path
 from typing import Any, AsyncIterator, TypeVar
@@ -39,6 +39,8 @@ from fosssim.scene import COLLISION_TYPES, Problem, Scene, SceneError
 from fosssim.server import protocol as P
 from fosssim.server.limits import MAX_BODY, BodyLimit
 from fosssim.server.meshing import body_scene, parse_request
+from fosssim.server.exercises import ExerciseShelf, exercise_routes
+from fosssim.server.rigid_routes import rigid_routes
 from fosssim.server.session import Session
 from fosssim.server.workspace import CODE_SUFFIXES, Workspace, WorkspaceError
 from fosssim.sandbox import Limits, WorkerPool, describe
@@ -138,13 +140,15 @@ class _LazyPool:
 def create_app(workspace: str | Path | None = None, static_dir: str | Path | None = None, *,
                limits: Limits | None = None, spare_workers: int = 2,
                prestart: bool = False, max_body: int = MAX_BODY,
-               max_particles: int | None = None) -> FastAPI:
+               max_particles: int | None = None,
+               exercise_dirs: Sequence[str | Path] = ()) -> FastAPI:
     """The application; ``workspace`` is the folder of scenes to list and save into.
 
     ``limits`` bound each run of users' code; ``spare_workers`` sandboxed workers wait
     ready (from start-up with ``prestart``, else from the first code sent). Request bodies
     over ``max_body`` bytes are refused (413), and so are meshes of more than
     ``max_particles`` particles (default ``fosssim.mesh.MAX_PARTICLES``).
+    ``exercise_dirs`` are listed beside the shipped exercises (``server/exercises.py``).
     """
     ws = Workspace(workspace) if workspace is not None else None
     static = Path(static_dir) if static_dir is not None else STATIC_DIR
@@ -177,6 +181,10 @@ def create_app(workspace: str | Path | None = None, static_dir: str | Path | Non
     # force types it defines are known to requests by their descriptions (`forces`).
     builtins = Catalogue.builtin()
     app.state.catalogue = builtins
+    exercises = ExerciseShelf([Path(d) for d in exercise_dirs])
+    app.state.exercises = exercises
+    app.include_router(exercise_routes(exercises, builtins, pool))
+    app.include_router(rigid_routes(ws, scene_threads))  # the rigid-body page's demos and files
 
     def known(forces: list[P.ForceType]) -> Catalogue:
         if not forces:
@@ -238,10 +246,12 @@ def create_app(workspace: str | Path | None = None, static_dir: str | Path | Non
         return await in_pool(list_scenes)
 
     def list_scenes() -> P.ScenesResponse:
-        out = [P.SceneSummary(name=name, title=load_demo(name).description, source="demo")
+        out = [P.SceneSummary(name=name, title=load_demo(name).description, source="demo",
+                              description=load_demo(name).description)
                for name in DEMOS]
         if ws is not None:
-            out += [P.SceneSummary(name=n, title=n, source="workspace") for n in ws.names()]
+            out += [P.SceneSummary(name=n, title=n, source="workspace", description=ws.description(n))
+                    for n in ws.names()]
         return P.ScenesResponse(scenes=out)
 
     def particles_only(scene: Any, name: str) -> Scene:
@@ -251,7 +261,8 @@ def create_app(workspace: str | Path | None = None, static_dir: str | Path | Non
         raise ApiError(422, [Problem("simtype", None, "type", f"'{name}' is a "
                                      f"{getattr(scene, 'simtype', 'different')} scene: the scene "
                                      "builder edits particle systems; stable fluids run in the "
-                                     "fluids page (fluids.html), and 'fosssim run' runs any kind")])
+                                     "fluids page (fluids.html), rigid bodies in the rigid-body "
+                                     "page (rigid.html), and 'fosssim run' runs any kind")])
 
     def open_scene(name: str, catalogue: Catalogue) -> P.SceneResponse:
         if name in DEMOS:
@@ -362,7 +373,7 @@ def create_app(workspace: str | Path | None = None, static_dir: str | Path | Non
     @app.websocket(P.WS_PATH)
     async def websocket(sock: WebSocket) -> None:
         await sock.accept()
-        session = Session(sock.send_text, sock.send_bytes, builtins, pool)
+        session = Session(sock.send_text, sock.send_bytes, builtins, pool, exercises)
         app.state.sessions.add(session)
         try:
             while True:

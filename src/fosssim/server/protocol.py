@@ -19,10 +19,13 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from fosssim.scene import Problem as CoreProblem
 from fosssim.kinds.fluids.scene import FluidScene
+from fosssim.kinds.rigid.frames import FRAME_KIND_RIGID
+from fosssim.kinds.rigid.scene import RigidScene
 from fosssim.scene import Scene
 
 __all__ = [
-    "WS_PATH", "FRAME_KIND_POSITIONS", "FRAME_KIND_FLUID", "FLUID_LAYERS",
+    "WS_PATH", "FRAME_KIND_POSITIONS", "FRAME_KIND_FLUID", "FLUID_LAYERS", "FRAME_KIND_RIGID",
+    "RigidBodyGeometry", "RigidLoadedMessage", "RigidSceneResponse", "RigidParseResponse",
     "FRAME_HEADER_FORMAT", "FRAME_HEADER_BYTES",
     "FRAME_OFFSETS", "STEPS_PER_FRAME_MAX", "RATE_MIN", "RATE_MAX", "RATE_DEFAULT",
     "STEP_COUNT_MAX", "MESH_SHAPES", "MESH_SIDES", "CODE_MAX_CHARS", "CODE_SUFFIX",
@@ -36,8 +39,18 @@ __all__ = [
     "LoadMessage", "PlayMessage", "PauseMessage", "StepMessage", "ResetMessage",
     "SpeedMessage", "RateMessage", "ClientMessage",
     "LoadedMessage", "ProblemsMessage", "StateMessage", "ErrorMessage", "ServerMessage",
+    "ExerciseSummary", "ExercisesResponse", "ExerciseScene", "ExerciseResponse",
+    "ReferenceResponse", "CheckExerciseMessage", "SceneCheckResult", "ExerciseReport",
+    "ExerciseCheckedMessage",
     "SCHEMA_MODELS", "SCHEMA_UNIONS", "SCHEMA_CONSTANTS",
+    "StudyRequestMessage", "StudyCancelMessage", "StudyProgressMessage", "StudyPoint",
+    "StudyConvergence", "StudyStability", "StudyResultMessage", "STUDY_LEVELS_MAX",
+    "STUDY_INTEGRATORS_MAX",
     "pack_frame_header",
+    "FRAME_KIND_VARIANT", "VARIANT_PREFIX_FORMAT", "VARIANT_PREFIX_BYTES", "COMPARE_MIN",
+    "COMPARE_MAX", "COMPARE_DT_RATIO_MAX", "Variant", "CompareMessage", "CompareEndMessage",
+    "VariantInfo", "CompareLoadedMessage", "VariantFailedMessage", "CompareEndedMessage",
+    "pack_variant_prefix",
 ]
 
 # ---------------------------------------------------------------------------
@@ -54,6 +67,8 @@ WS_PATH = "/ws"
 # principal strain (``fosssim.forces.elastic_cst.triangle_strain``).
 FRAME_KIND_POSITIONS = 1
 FRAME_KIND_FLUID = 2   # stable fluids: the header, then float32 layers (kinds/fluids/frames.py)
+# FRAME_KIND_RIGID (4, imported above): rigid bodies: the header, float64 energies and angular
+# momentum, float32 per body (X, theta, V, omega), then the contacts (kinds/rigid/frames.py)
 FLUID_LAYERS = ("dye", "u", "v", "pressure")
 FRAME_HEADER_FORMAT = "<IIddddd"
 FRAME_HEADER_BYTES = struct.calcsize(FRAME_HEADER_FORMAT)
@@ -62,6 +77,17 @@ FRAME_OFFSETS = {
     "momentum_x": 32, "momentum_y": 40, "positions": 48,
 }
 assert FRAME_HEADER_BYTES == 48 == FRAME_OFFSETS["positions"]
+
+# Compare runs: a frame of variant k is an 8-byte prefix, uint32 FRAME_KIND_VARIANT and
+# uint32 k, then the whole frame of that run as above (its own 48-byte header, positions,
+# strain). The single run's frames are unchanged.
+FRAME_KIND_VARIANT = 3
+VARIANT_PREFIX_FORMAT = "<II"
+VARIANT_PREFIX_BYTES = struct.calcsize(VARIANT_PREFIX_FORMAT)
+assert VARIANT_PREFIX_BYTES == 8
+COMPARE_MIN = 2            # variants of one comparison
+COMPARE_MAX = 4
+COMPARE_DT_RATIO_MAX = 1000.0  # largest dt / smallest dt: every variant steps each frame
 
 STEPS_PER_FRAME_MAX = 1000
 STEP_COUNT_MAX = 100_000
@@ -82,6 +108,11 @@ def pack_frame_header(step: int, t: float, kinetic: float, potential: float,
     """The 48-byte header of a positions frame."""
     return struct.pack(FRAME_HEADER_FORMAT, FRAME_KIND_POSITIONS, step, t, kinetic, potential,
                        momentum_x, momentum_y)
+
+
+def pack_variant_prefix(variant: int) -> bytes:
+    """The 8 bytes put before a run's frame to say which variant of a comparison it is."""
+    return struct.pack(VARIANT_PREFIX_FORMAT, FRAME_KIND_VARIANT, variant)
 
 
 class _Message(BaseModel):
@@ -162,6 +193,7 @@ class SceneSummary(_Message):
     name: str
     title: str
     source: Literal["demo", "workspace"]
+    description: str = Field("", description="what the scene should show (its <description>)")
 
 
 class ScenesResponse(_Message):
@@ -284,6 +316,79 @@ class MeshResponse(_Message):
     scene: Scene
 
 
+class ExerciseSummary(_Message):
+    """One exercise of ``GET /api/exercises``."""
+
+    name: str = Field(description="what the routes and `check_exercise` call it")
+    title: str
+    theme: str
+    order: int = Field(description="its place in the course (the list is sorted by theme, then order)")
+
+
+class ExercisesResponse(_Message):
+    """``GET /api/exercises``: the shipped exercises and those of ``--exercises`` folders."""
+
+    exercises: list[ExerciseSummary]
+
+
+class ExerciseScene(_Message):
+    """One scene of an exercise, read as the page loads scenes."""
+
+    name: str = Field(description="the scene file's name, e.g. 'two_springs.xml'")
+    scene: Scene | None = Field(None, description="null when the built-ins cannot read it")
+    problems: list[Problem] = Field(default_factory=list,
+                                    description="why `scene` is null")
+
+
+class ExerciseResponse(_Message):
+    """``GET /api/exercises/{name}``."""
+
+    name: str
+    title: str
+    theme: str
+    order: int
+    instructions: str = Field(description="Markdown with $..$ and $$..$$ maths")
+    stub: str = Field(description="the module the editor starts the exercise with")
+    scenes: list[ExerciseScene]
+    has_reference: bool = Field(description="a reference trajectory can be drawn as a ghost")
+
+
+class ReferenceResponse(_Message):
+    """``GET /api/exercises/{name}/reference/{scene}``: the right answer's trajectory."""
+
+    exercise: str
+    scene: str
+    n: int = Field(description="particles")
+    steps: int = Field(description="S: the trajectory has S + 1 states, step 0 first")
+    positions: list[float] = Field(description="(S + 1) x N x 2, step-major, scene units")
+
+
+class SceneCheckResult(_Message):
+    """How one scene of an exercise went (``fosssim.exercises.SceneCheck``)."""
+
+    scene: str
+    passed: bool
+    steps: int
+    max_position_residual: float | None = None
+    max_velocity_residual: float | None = None
+    accumulated_position_residual: float | None = None
+    accumulated_velocity_residual: float | None = None
+    first_failing_step: int | None = None
+    detail: str = Field("", description="what differs, in words (which particle, which impulse)")
+    error: str | None = Field(None, description="the user's code failed or hit a limit: the "
+                              "message, with its line")
+    error_line: int | None = Field(None, description="1-based line of `error` in the user's "
+                                   "module, when it names one")
+
+
+class ExerciseReport(_Message):
+    """An exercise checked (``fosssim.exercises.CheckReport``)."""
+
+    exercise: str
+    passed: bool
+    scenes: list[SceneCheckResult]
+
+
 # ---------------------------------------------------------------------------
 # WebSocket, page -> server (JSON text)
 
@@ -352,6 +457,18 @@ class CheckDerivativesMessage(_Message):
     id: int = Field(0, description="echoed in the answer (derivatives or code_error)")
 
 
+class CheckExerciseMessage(_Message):
+    """Check ``source`` against an exercise's reference on every one of its scenes.
+
+    Run in the sandbox, off the session's stepping; answered by ``exercise_checked``.
+    """
+
+    type: Literal["check_exercise"]
+    id: int = Field(0, description="echoed in the answer")
+    exercise: str = Field(description="the exercise's name, as `GET /api/exercises` gives it")
+    source: str = Field(max_length=CODE_MAX_CHARS)
+
+
 class PaintMessage(_Message):
     """Stable fluids: add dye and push the fluid in a disc (fractions of the box, y down).
 
@@ -367,9 +484,115 @@ class PaintMessage(_Message):
     dv: float = Field(0.0, ge=-1000, le=1000, description="velocity added, downwards")
 
 
+class Variant(_Message):
+    """One run of a comparison: the session's scene with another integrator and/or dt."""
+
+    integrator: str | None = Field(None, description="an integrator's name (null: the scene's)")
+    dt: float | None = Field(None, gt=0, description="the time step in seconds (null: the "
+                             "scene's)")
+
+
+class CompareMessage(_Message):
+    """Run the session's scene as 2 to 4 variants at once, from t = 0, paused.
+
+    Answered by ``compare_loaded`` and frame 0 of every variant (kind FRAME_KIND_VARIANT),
+    or by ``compare_ended`` saying why not. Until ``compare_end`` (or a ``load`` or ``code``),
+    play, pause, step, reset, speed and rate act on all variants in lock-step: the step count
+    and ``state.step`` are steps of the largest dt, and each frame brings every variant that
+    still runs to the same time. The single run waits where it was.
+    """
+
+    type: Literal["compare"]
+    variants: list[Variant] = Field(min_length=COMPARE_MIN, max_length=COMPARE_MAX)
+
+
+class CompareEndMessage(_Message):
+    """Back to the single run, where it was (answered by ``compare_ended`` and ``state``)."""
+
+    type: Literal["compare_end"]
+
+
+# --- studies (fosssim.study, run by server/studying.py) ------------------------------
+
+STUDY_LEVELS_MAX = 8
+STUDY_INTEGRATORS_MAX = 5
+
+
+class StudyRequestMessage(_Message):
+    """Study the session's current scene: a dt sweep (measured order) and/or the largest
+    stable dt, for each integrator named (built-in ones; the scene is read with the
+    built-in forces). Runs in a process of the server's own; answered by
+    ``study_progress`` messages, then one ``study_result``. A new request cancels the
+    running one (its ``study_result`` says ``cancelled``)."""
+
+    type: Literal["study_request"]
+    id: int = Field(0, description="echoed in study_progress and study_result")
+    integrators: list[str] = Field(min_length=1, max_length=STUDY_INTEGRATORS_MAX)
+    levels: int = Field(5, ge=2, le=STUDY_LEVELS_MAX,
+                        description="time steps of the sweep: dt, dt/2, ... dt/2^(levels-1)")
+    end_time: float | None = Field(None, gt=0, description="where errors are measured, s "
+                                   "(null: the scene's duration)")
+    convergence: bool = True
+    stability: bool = False
+
+
+class StudyCancelMessage(_Message):
+    """Stop the study ``id`` now (its process is ended); answered by its ``study_result``."""
+
+    type: Literal["study_cancel"]
+    id: int = 0
+
+
+class StudyProgressMessage(_Message):
+    type: Literal["study_progress"] = "study_progress"
+    id: int
+    done: float = Field(ge=0, le=1, description="fraction of the study's work done")
+    stage: str = Field(description="what runs now, e.g. 'explicit-euler: dt = 0.005, 4000 steps'")
+
+
+class StudyPoint(_Message):
+    dt: float
+    steps: int
+    error: float | None = Field(description="max position error at the end time; null where "
+                                "the run blew up or failed")
+    failure: str = ""
+
+
+class StudyConvergence(_Message):
+    integrator: str
+    points: list[StudyPoint] = Field(description="coarsest dt first")
+    order: float | None = Field(description="measured order; null with fewer than two points")
+    fitted: list[int] = Field(description="indices of the points the order was fitted over")
+
+
+class StudyStability(_Message):
+    integrator: str
+    largest_stable_dt: float | None = Field(description="null: unstable already at the "
+                                            "smallest dt tried")
+    smallest_unstable_dt: float | None = Field(description="null: stable at every dt tried")
+    summary: str
+
+
+class StudyResultMessage(_Message):
+    """The end of study ``id``: its results, or why there are none."""
+
+    type: Literal["study_result"] = "study_result"
+    id: int
+    status: Literal["done", "cancelled", "failed"]
+    message: str = Field("", description="why it failed, or what was cancelled")
+    end_time: float | None = None
+    norm: str = Field("", description="how errors are measured")
+    reference: str = Field("", description="what errors are measured against")
+    fit_rule: str = Field("", description="how the order is fitted")
+    criterion: str = Field("", description="the blow-up criterion of the stability search")
+    convergence: list[StudyConvergence] = Field(default_factory=list)
+    stability: list[StudyStability] = Field(default_factory=list)
+
+
 ClientMessage = Annotated[
-    Union[LoadMessage, PlayMessage, PauseMessage, StepMessage, ResetMessage, SpeedMessage,
-          RateMessage, CodeMessage, CheckDerivativesMessage, PaintMessage],
+    Union[StudyRequestMessage, StudyCancelMessage, CompareMessage, CompareEndMessage,
+          LoadMessage, PlayMessage, PauseMessage, StepMessage, ResetMessage, SpeedMessage,
+          RateMessage, CodeMessage, CheckDerivativesMessage, PaintMessage, CheckExerciseMessage],
     Field(discriminator="type"),
 ]
 
@@ -391,6 +614,43 @@ class LoadedMessage(_Message):
         default_factory=list,
         description="particles of each constant strain triangle, in the order of the "
                     "strain values appended to every frame")
+
+
+class RigidBodyGeometry(_Message):
+    """One body of a rigid-body scene, as its frames move it."""
+
+    vertices: list[tuple[float, float]] = Field(description="in body space: offsets (m) from "
+                                                "the centre of mass at theta = 0, clockwise")
+    mass: float = Field(description="M, kg")
+    inertia: float = Field(description="I about the centre of mass, kg·m²")
+    r: float = Field(description="collision radius, m")
+    fixed: bool
+
+
+class RigidLoadedMessage(_Message):
+    """A rigid-body scene was loaded: frame 0 (kind FRAME_KIND_RIGID) follows."""
+
+    type: Literal["rigid_loaded"] = "rigid_loaded"
+    scene: RigidScene
+    n: int = Field(description="number of bodies; frames carry 6 float32 per body")
+    dt: float
+    num_steps: int = Field(description="steps of the scene's duration")
+    bodies: list[RigidBodyGeometry]
+
+
+class RigidSceneResponse(_Message):
+    """``GET /api/rigid/scenes/{name}``: a rigid-body demo or workspace file."""
+
+    name: str
+    scene: RigidScene
+    version: str | None = Field(None, description="of a workspace file: what it held when read "
+                                "(a hash of its bytes), to send back as a save's base_version")
+
+
+class RigidParseResponse(_Message):
+    """``POST /api/rigid/parse`` (a ``ParseRequest``): the file read as a rigid-body scene."""
+
+    scene: RigidScene
 
 
 class FluidLoadedMessage(_Message):
@@ -497,14 +757,69 @@ class DerivativesMessage(_Message):
     problems: list[DerivativeProblem] = Field(description="the worst entries first")
 
 
+class ExerciseCheckedMessage(_Message):
+    """The answer to ``check_exercise``: the report, or why there is none."""
+
+    type: Literal["exercise_checked"] = "exercise_checked"
+    id: int = Field(0, description="the `check_exercise` message this answers")
+    report: ExerciseReport | None = None
+    message: str = Field("", description="when `report` is null: why the check could not run")
+
+
+class VariantInfo(_Message):
+    """One run of a comparison, as it runs."""
+
+    index: int = Field(description="the variant's number in its frames' prefix")
+    label: str = Field(description='e.g. "symplectic-euler, dt=0.01"')
+    integrator: str
+    dt: float
+    num_steps: int = Field(description="its own steps of the scene's duration")
+
+
+class CompareLoadedMessage(_Message):
+    """A comparison started: frame 0 of every variant follows, then ``state``."""
+
+    type: Literal["compare_loaded"] = "compare_loaded"
+    variants: list[VariantInfo]
+    n: int = Field(description="number of particles (the same in every variant)")
+    triangles: int = Field(description="strain values per frame (the same in every variant)")
+    dt: float = Field(description="the largest dt: what the comparison's steps count")
+    num_steps: int = Field(description="steps of that dt in the scene's duration")
+
+
+class VariantFailedMessage(_Message):
+    """One variant stopped (blew up, or the user's code failed); the others go on."""
+
+    type: Literal["variant_failed"] = "variant_failed"
+    variant: int
+    message: str = Field(description="why, for the legend")
+    step: int = Field(description="the variant's own step where it failed (its frames stop "
+                      "before it)")
+    problem: CodeProblem | None = Field(None, description="for a failure of the user's code")
+
+
+class CompareEndedMessage(_Message):
+    """No comparison runs (any more): the single run is the session's again."""
+
+    type: Literal["compare_ended"] = "compare_ended"
+    reason: str = Field(description="why: asked for, the scene changed, or what made it "
+                        "impossible to start")
+
+
 ServerMessage = Annotated[
-    Union[LoadedMessage, ProblemsMessage, StateMessage, ErrorMessage, CodeLoadedMessage,
-          CodeErrorMessage, OutputMessage, DerivativesMessage, FluidLoadedMessage],
+    Union[StudyProgressMessage, StudyResultMessage, CompareLoadedMessage, VariantFailedMessage, CompareEndedMessage,
+          LoadedMessage, ProblemsMessage, StateMessage, ErrorMessage, CodeLoadedMessage,
+          CodeErrorMessage, OutputMessage, DerivativesMessage, FluidLoadedMessage,
+          ExerciseCheckedMessage, RigidLoadedMessage],
     Field(discriminator="type"),
 ]
 
 # What the TypeScript generator writes, in this order.
 SCHEMA_MODELS: list[type[BaseModel]] = [
+    StudyRequestMessage, StudyCancelMessage, StudyProgressMessage, StudyPoint,
+    StudyConvergence, StudyStability, StudyResultMessage,
+    Variant, CompareMessage, CompareEndMessage, VariantInfo, CompareLoadedMessage,
+    VariantFailedMessage, CompareEndedMessage,
     Problem, ParamInfo, ForceType, SandboxInfo, InfoResponse, SceneSummary, ScenesResponse,
     SceneResponse, ProblemsResponse, OpenRequest, SaveRequest, SaveResponse, ParseRequest, ParseResponse,
     ExportRequest, CodeFilesResponse, CodeFile, MeshRequest, MeshResponse,
@@ -512,19 +827,32 @@ SCHEMA_MODELS: list[type[BaseModel]] = [
     CodeMessage, CheckDerivativesMessage, PaintMessage,
     LoadedMessage, FluidLoadedMessage, ProblemsMessage, StateMessage, ErrorMessage, TracebackEntry, CodeProblem,
     CodeLoadedMessage, CodeErrorMessage, OutputMessage, DerivativeProblem, DerivativesMessage,
+    ExerciseSummary, ExercisesResponse, ExerciseScene, ExerciseResponse, ReferenceResponse,
+    CheckExerciseMessage, SceneCheckResult, ExerciseReport, ExerciseCheckedMessage,
+    RigidBodyGeometry, RigidLoadedMessage, RigidSceneResponse, RigidParseResponse,
 ]
 SCHEMA_UNIONS: dict[str, list[type[BaseModel]]] = {
-    "ClientMessage": [LoadMessage, PlayMessage, PauseMessage, StepMessage, ResetMessage,
+    "ClientMessage": [StudyRequestMessage, StudyCancelMessage, CompareMessage, CompareEndMessage,
+                      LoadMessage, PlayMessage, PauseMessage, StepMessage, ResetMessage,
                       SpeedMessage, RateMessage, CodeMessage, CheckDerivativesMessage,
-                      PaintMessage],
-    "ServerMessage": [LoadedMessage, ProblemsMessage, StateMessage, ErrorMessage,
+                      PaintMessage, CheckExerciseMessage],
+    "ServerMessage": [StudyProgressMessage, StudyResultMessage, CompareLoadedMessage, VariantFailedMessage, CompareEndedMessage,
+                      LoadedMessage, ProblemsMessage, StateMessage, ErrorMessage,
                       CodeLoadedMessage, CodeErrorMessage, OutputMessage, DerivativesMessage,
-                      FluidLoadedMessage],
+                      FluidLoadedMessage, ExerciseCheckedMessage, RigidLoadedMessage],
 }
 SCHEMA_CONSTANTS: dict[str, Any] = {
+    "STUDY_LEVELS_MAX": STUDY_LEVELS_MAX,
+    "STUDY_INTEGRATORS_MAX": STUDY_INTEGRATORS_MAX,
+    "FRAME_KIND_VARIANT": FRAME_KIND_VARIANT,
+    "VARIANT_PREFIX_BYTES": VARIANT_PREFIX_BYTES,
+    "COMPARE_MIN": COMPARE_MIN,
+    "COMPARE_MAX": COMPARE_MAX,
+    "COMPARE_DT_RATIO_MAX": COMPARE_DT_RATIO_MAX,
     "WS_PATH": WS_PATH,
     "FRAME_KIND_POSITIONS": FRAME_KIND_POSITIONS,
     "FRAME_KIND_FLUID": FRAME_KIND_FLUID,
+    "FRAME_KIND_RIGID": FRAME_KIND_RIGID,
     "FLUID_LAYERS": list(FLUID_LAYERS),
     "FRAME_HEADER_BYTES": FRAME_HEADER_BYTES,
     "FRAME_OFFSETS": FRAME_OFFSETS,

@@ -17,6 +17,11 @@ and waits for the next tick of ``fps``; it stops by itself at the scene's
 duration. ``pause`` waits for the step in progress, so the ``state`` reply
 names the last frame sent. A failing step (Newton not converging, NaN) pauses
 the session with an ``error`` message and keeps the scene.
+
+``compare`` starts a :class:`~fosssim.server.compare.Comparison` (2 to 4 variants
+of the scene, stepped in lock-step, frames tagged with their variant); until
+``compare_end``, a ``load`` or ``code``, play, pause, step and reset act on it
+and the single run waits where it was.
 """
 
 from __future__ import annotations
@@ -34,10 +39,15 @@ from fosssim.catalogue import Catalogue
 from fosssim.io.json import scene_from_dict
 from fosssim.sandbox import CodeFailed, SandboxRun, WorkerPool
 from fosssim.kinds.fluids.scene import FluidScene
+from fosssim.kinds.rigid.scene import RigidScene
 from fosssim.scene import Scene, SceneError
 from fosssim.server import protocol as P
+from fosssim.server.compare import CodeSource, Comparison, CompareRefused, start_comparison
+from fosssim.server.exercises import ExerciseShelf, check_message
 from fosssim.server.fluid_stepping import FluidStepper
+from fosssim.server.rigid_stepping import RigidStepper
 from fosssim.server.stepping import LocalStepper, SimulationFailed, Stepper
+from fosssim.server.studying import StudyEnded, StudyProcess
 
 __all__ = ["Session"]
 
@@ -63,7 +73,8 @@ class Session:
 
     def __init__(self, send_text: SendText, send_bytes: SendBytes,
                  catalogue: Catalogue | None = None,
-                 pool: Callable[[], WorkerPool] | None = None):
+                 pool: Callable[[], WorkerPool] | None = None,
+                 exercises: ExerciseShelf | None = None):
         self._send_text = send_text
         self._send_bytes = send_bytes
         self.catalogue = catalogue if catalogue is not None else Catalogue.builtin()
@@ -72,6 +83,10 @@ class Session:
         self.executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="fosssim-session")
         self.stepper: Stepper | None = None
         self.code: SandboxRun | None = None  # the user's module, when one runs
+        self.code_source: tuple[str, str] | None = None  # its text and file name
+        # Compare runs: while there is one, play, pause, step and reset act on it and the
+        # single run (`stepper`) waits where it was.
+        self.comparison: Comparison | None = None
         self.scene: Scene | None = None
         self.scene_data: dict[str, Any] | None = None  # the scene as the page sent it
         self.playing = False
@@ -79,6 +94,10 @@ class Session:
         self.fps = P.RATE_DEFAULT
         self._activity: asyncio.Task[None] | None = None
         self.closed = False
+        self.exercises = exercises
+        self._check: asyncio.Task[None] | None = None  # an exercise being checked
+        # A study (server/studying.py): its request's id, its process, the task relaying it.
+        self._study: tuple[int, StudyProcess, asyncio.Task[None]] | None = None
 
     # --- plumbing ---------------------------------------------------------------
     async def _in_worker(self, fn: Callable[[], T]) -> T:
@@ -96,8 +115,13 @@ class Session:
     async def _error(self, message: str) -> None:
         await self.send(P.ErrorMessage(message=message))
 
+    def _active(self) -> Stepper | Comparison | None:
+        """What play, pause, step and reset act on: the comparison while there is one."""
+        return self.comparison if self.comparison is not None else self.stepper
+
     async def _state(self) -> None:
-        step = self.stepper.step_index if self.stepper is not None else 0
+        active = self._active()
+        step = active.step_index if active is not None else 0
         await self.send(P.StateMessage(playing=self.playing, step=step))
 
     # --- commands -----------------------------------------------------------------
@@ -132,6 +156,16 @@ class Session:
                 await self._on_check_derivatives(msg)
             case P.PaintMessage():
                 await self._on_paint(msg)
+            case P.CompareMessage():
+                await self._on_compare(msg)
+            case P.CompareEndMessage():
+                await self._on_compare_end()
+            case P.CheckExerciseMessage():
+                await self._on_check_exercise(msg)
+            case P.StudyRequestMessage():
+                await self._on_study_request(msg)
+            case P.StudyCancelMessage():
+                await self._on_study_cancel(msg)
             case _:
                 assert_never(msg)
 
@@ -148,6 +182,7 @@ class Session:
         finally:
             await self._flush_output()
         await self._stop_activity()
+        await self._end_comparison("the scene changed", state=False)
         self._replace_stepper(stepper)
         self.scene, self.scene_data = scene, msg.scene
         await self._announce()
@@ -155,10 +190,12 @@ class Session:
     def _make_stepper(self, data: dict[str, Any], code: SandboxRun | None) -> tuple[Stepper, Scene]:
         """(In the session's thread.) A stepper for the scene: in the worker of the user's code
         if there is one, else here; SceneError for a scene that cannot run."""
-        if code is None or data.get("simtype") == "stable-fluids":
+        if code is None or data.get("simtype") in ("stable-fluids", "rigid-body"):
             scene = scene_from_dict(data, catalogue=self.catalogue)
             if isinstance(scene, FluidScene):  # fluids take no user code: always run here
                 return FluidStepper(scene), scene  # type: ignore[return-value]
+            if isinstance(scene, RigidScene):  # nor do rigid bodies
+                return RigidStepper(scene), scene  # type: ignore[return-value]
             return LocalStepper(scene, self.catalogue), scene
         reply = code.load_scene(data)
         # What the worker read, with the user's types; pydantic checks its shape only.
@@ -176,6 +213,10 @@ class Session:
         if isinstance(stepper, FluidStepper):
             await self.send(P.FluidLoadedMessage(scene=stepper.scene, n=stepper.n, dt=stepper.dt,
                                                  num_steps=stepper.num_steps))
+        elif isinstance(stepper, RigidStepper):
+            await self.send(P.RigidLoadedMessage(
+                scene=stepper.scene, n=stepper.n, dt=stepper.dt, num_steps=stepper.num_steps,
+                bodies=[P.RigidBodyGeometry(**g) for g in stepper.geometry()]))
         else:
             await self.send(P.LoadedMessage(
                 scene=scene, n=stepper.n, dt=stepper.dt, num_steps=stepper.num_steps,
@@ -187,6 +228,66 @@ class Session:
             return
         await self._send_frames([frame])
         await self._state()
+
+    # --- compare runs (server/compare.py) -------------------------------------------------
+    async def _on_compare(self, msg: P.CompareMessage) -> None:
+        """Start the variants of the session's scene (a new comparison replaces the last)."""
+        if not await self._need_scene():
+            return
+        scene, data = self.scene, self.scene_data
+        if not isinstance(scene, Scene) or data is None \
+                or not isinstance(self.stepper, (LocalStepper, SandboxRun)):
+            await self.send(P.CompareEndedMessage(
+                reason="compare runs is for particle systems; this scene is not one"))
+            return
+        code = None
+        if self.code is not None and self.code_source is not None and self._pool is not None:
+            code = CodeSource(self._pool, *self.code_source)
+        await self._stop_activity()
+        await self._end_comparison("", tell=False)
+        try:
+            comparison = await self._in_worker(
+                lambda: start_comparison(data, scene, msg.variants, self.catalogue, code))
+        except CompareRefused as exc:
+            await self.send(P.CompareEndedMessage(reason=str(exc)))
+            await self._state()
+            return
+        self.comparison = comparison
+        await self.send(comparison.info())
+        await self._send_frames(await self._in_worker(comparison.frames))
+        await self._compare_news()
+        await self._state()
+
+    async def _on_compare_end(self) -> None:
+        if self.comparison is None:
+            await self.send(P.CompareEndedMessage(reason="no comparison was running"))
+            await self._state()
+            return
+        await self._end_comparison("back to the single run, as asked")
+
+    async def _end_comparison(self, reason: str, *, tell: bool = True,
+                              state: bool = True) -> None:
+        """Back to the single run; the page is told (``compare_ended``, and ``state``)."""
+        if self.comparison is None:
+            return
+        await self._stop_activity()  # before: the play loop steps whatever is active
+        comparison, self.comparison = self.comparison, None
+        await self._in_worker(comparison.close)
+        if tell:
+            await self.send(P.CompareEndedMessage(reason=reason))
+            if state:
+                await self._state()
+
+    async def _compare_news(self) -> None:
+        """What the comparison's variants printed, then which of them failed since last told."""
+        comparison = self.comparison
+        if comparison is None:
+            return
+        text = comparison.take_output()
+        if text:
+            await self.send(P.OutputMessage(text=text))
+        for news in comparison.take_news():
+            await self.send(news)
 
     # --- users' code --------------------------------------------------------------------
     async def _on_code(self, msg: P.CodeMessage) -> None:
@@ -207,8 +308,10 @@ class Session:
             return
         await self._flush(run)
         await self._stop_activity()
+        await self._end_comparison("new code runs", state=False)
         old = self.code
         self.code = run
+        self.code_source = (msg.source, msg.filename)
         await self.send(P.CodeLoadedMessage.model_validate({**run.summary, "id": msg.id}))
         if old is not None and old is not self.stepper:
             old.close()
@@ -234,7 +337,9 @@ class Session:
 
     async def _back_to_builtins(self, request: int) -> None:
         await self._stop_activity()
+        await self._end_comparison("back to the built-ins", state=False)
         old, self.code = self.code, None
+        self.code_source = None
         await self.send(P.CodeLoadedMessage(id=request, forces=[], integrators=[], replaced=[],
                                             all_integrators=self.catalogue.integrator_names()))
         if self.scene_data is not None:
@@ -264,6 +369,14 @@ class Session:
             await self._error("derivative checks are for the forces of particle systems; "
                               "this is a stable-fluids scene")
             return
+        if isinstance(self.stepper, RigidStepper):
+            await self._error("derivative checks are for the forces of particle systems; "
+                              "this is a rigid-body scene")
+            return
+        if self.comparison is not None:
+            await self._error("derivative checks are made on the single run: leave Compare "
+                              "runs first")
+            return
         await self._stop_activity()
         await self._state()
         stepper = self.stepper
@@ -279,6 +392,20 @@ class Session:
         finally:
             await self._flush_output()
         await self.send(P.DerivativesMessage.model_validate({**report, "id": msg.id}))
+
+    async def _on_check_exercise(self, msg: P.CheckExerciseMessage) -> None:
+        """Check in a thread of its own: the scene keeps playing, messages keep being read."""
+        if self._check is not None and not self._check.done():
+            await self.send(P.ExerciseCheckedMessage(
+                id=msg.id, message="a check of this tab is still running; wait for its result"))
+            return
+
+        async def check() -> None:
+            answer = await asyncio.to_thread(check_message, self.exercises, self._pool, msg)
+            if not self.closed:
+                await self.send(answer)
+
+        self._check = asyncio.create_task(check())
 
     async def _code_failed(self, exc: CodeFailed, request: int | None = None) -> None:
         """The user's code failed (or hit a limit): its frames, then what happened.
@@ -322,18 +449,19 @@ class Session:
         if not await self._need_scene():
             return
         await self._stop_activity()
-        stepper = self.stepper
+        stepper = self._active()
         assert stepper is not None
-        def reset() -> bytes:
+        def reset() -> list[bytes]:
             stepper.reset()
-            return stepper.frame()
+            return stepper.frames() if isinstance(stepper, Comparison) else [stepper.frame()]
 
         try:
-            frame = await self._in_worker(reset)
+            frames = await self._in_worker(reset)
         except CodeFailed as exc:
             await self._code_failed(exc)
             return
-        await self._send_frames([frame])
+        await self._send_frames(frames)
+        await self._compare_news()
         await self._state()
 
     async def _need_scene(self) -> bool:
@@ -358,7 +486,7 @@ class Session:
 
     async def _run_batch(self, steps: int, every: int) -> bool:
         """One batch in the worker, frames sent; False (paused, told) when it failed."""
-        stepper = self.stepper
+        stepper = self._active()
         assert stepper is not None
         try:
             frames = await self._in_worker(lambda: stepper.advance(steps, every))
@@ -376,13 +504,14 @@ class Session:
             return False
         await self._send_frames(frames)
         await self._flush_output()
+        await self._compare_news()
         return True
 
     async def _play(self) -> None:
         try:
             next_tick = time.perf_counter()
             while self.playing and not self._stop_requested:
-                stepper = self.stepper
+                stepper = self._active()
                 assert stepper is not None
                 left = stepper.num_steps - stepper.step_index
                 if left <= 0:
@@ -417,12 +546,80 @@ class Session:
             if not self.closed:
                 log.exception("stepping failed")
 
+    # --- studies (server/studying.py) --------------------------------------------------
+    async def _on_study_request(self, msg: P.StudyRequestMessage) -> None:
+        """Start a study of the current scene in a process of its own (one at a time)."""
+        await self._end_study("a new study was started")
+        data = self.scene_data
+        if data is None:
+            await self.send(P.StudyResultMessage(id=msg.id, status="failed",
+                                                 message="no scene is loaded yet"))
+            return
+        request = msg.model_dump()
+        proc = await asyncio.to_thread(StudyProcess, data, request)
+        task = asyncio.create_task(self._relay_study(msg.id, proc))
+        self._study = (msg.id, proc, task)
+
+    async def _relay_study(self, request: int, proc: StudyProcess) -> None:
+        """Progress and the result of a study to the page, until it ends."""
+        try:
+            while True:
+                try:
+                    item = await asyncio.to_thread(proc.receive, 0.5)
+                except StudyEnded as exc:
+                    if not proc.cancelled:
+                        await self.send(P.StudyResultMessage(id=request, status="failed",
+                                                             message=str(exc)))
+                    return
+                if item is None:
+                    continue
+                if item.get("kind") == "progress":
+                    await self.send(P.StudyProgressMessage(id=request, done=item["done"],
+                                                           stage=item["stage"]))
+                    continue
+                item.pop("kind", None)
+                await self.send(P.StudyResultMessage.model_validate({**item, "id": request}))
+                return
+        except Exception:
+            if not self.closed:
+                log.exception("relaying a study failed")
+        finally:
+            proc.close()
+            if self._study is not None and self._study[1] is proc:
+                self._study = None
+
+    async def _on_study_cancel(self, msg: P.StudyCancelMessage) -> None:
+        if self._study is None or self._study[0] != msg.id:
+            await self.send(P.StudyResultMessage(id=msg.id, status="cancelled",
+                                                 message="no such study was running"))
+            return
+        await self._end_study("cancelled")
+
+    async def _end_study(self, why: str) -> None:
+        """End the running study, if any, and tell the page it was cancelled."""
+        if self._study is None:
+            return
+        request, proc, task = self._study
+        self._study = None
+        await asyncio.to_thread(proc.cancel)
+        try:
+            await task
+        except (asyncio.CancelledError, Exception):
+            pass
+        await self.send(P.StudyResultMessage(id=request, status="cancelled", message=why))
+
     # --- end --------------------------------------------------------------------
     async def close(self) -> None:
         """The tab went away: stop stepping and let the worker thread end."""
         self.closed = True
         self._stop_requested = True
         self.playing = False
+        if self._check is not None:
+            self._check.cancel()  # its thread finishes alone; nobody is told
+        if self._study is not None:
+            self._study[1].cancel()  # its process ends now; the relay sees it and stops
+            self._study[2].cancel()
+            self._study = None
         task = self._activity
         if task is not None and not task.done():
             task.cancel()
@@ -432,6 +629,9 @@ class Session:
                 pass
         runs = {r for r in (self.code, self.stepper) if isinstance(r, SandboxRun)}
         self.code = None
+        if self.comparison is not None:
+            self.comparison.close()
+            self.comparison = None
         # The worker processes end now, whatever the thread is doing with them.
         for run in runs:
             run.close()

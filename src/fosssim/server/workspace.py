@@ -12,7 +12,10 @@ no request can read or write anything else on the machine.
 from __future__ import annotations
 
 import hashlib
+import html
+import json
 import os
+import re
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -40,6 +43,12 @@ class WorkspaceError(ValueError):
     def __init__(self, message: str, status: int = 400):
         super().__init__(message)
         self.status = status
+
+
+# Where a scene's description is looked for: the start of its file.
+_DESCRIPTION_BYTES = 65536
+_XML_DESCRIPTION = re.compile(r"""<description\s[^>]*?\btext\s*=\s*(["'])(.*?)\1""", re.S)
+_JSON_DESCRIPTION = re.compile(r'"description"\s*:\s*"((?:[^"\\]|\\.)*)"')
 
 
 class Workspace:
@@ -100,6 +109,25 @@ class Workspace:
             return hashlib.sha256(self.path(name).read_bytes()).hexdigest()[:32]
         except OSError:
             return None
+
+    def description(self, name: str) -> str:
+        """The scene's ``description`` as its file states it, read from the file's first
+        bytes (the gallery lists every file: none is parsed whole); "" when there is none."""
+        try:
+            with open(self.path(name), "rb") as f:
+                head = f.read(_DESCRIPTION_BYTES).decode("utf-8", errors="replace")
+        except (OSError, WorkspaceError):
+            return ""
+        if name.lower().endswith(".json"):
+            m = _JSON_DESCRIPTION.search(head)
+            if m:
+                try:
+                    return str(json.loads(f'"{m.group(1)}"'))
+                except ValueError:
+                    return ""
+            return ""
+        m = _XML_DESCRIPTION.search(head)
+        return html.unescape(m.group(2)) if m else ""
 
     def load(self, name: str, catalogue: Catalogue | None = None) -> Scene:
         p = self.path(name)

@@ -6,7 +6,7 @@
  */
 
 import { h } from "../dom";
-import type { ForceSpec, InfoResponse, ParamInfo } from "../protocol";
+import type { ForceSpec, InfoResponse, ParamInfo, Particle } from "../protocol";
 import { MeshForm } from "./mesh";
 import { describeRemoval, type CollisionField, type SceneEditor } from "./model";
 
@@ -30,6 +30,8 @@ const PARTICLE_COLUMNS: [string, string, string][] = [
 
 export class BuilderForms {
   private readonly page: Record<Paged, number> = { particles: 0, edges: 0, forces: 0 };
+  /** The builder drawn wider than its default (the particle table's digits all show). */
+  private wide = false;
   private open = new Set<string>(["simulation", "particles", "edges", "forces"]);
   /** The Mesh form (its state outlives re-renders); `onBody` is told of each body added. */
   readonly mesh: MeshForm;
@@ -41,6 +43,8 @@ export class BuilderForms {
     onBody: () => void = () => undefined,
     /** Says what an action did (a deletion and what went with it). */
     private readonly status: (text: string) => void = () => undefined,
+    /** The particle "+ Add particle" adds (placed in free space in view), or the default. */
+    private readonly newParticle: (() => Particle) | null = null,
   ) {
     this.mesh = new MeshForm({
       add: (scene, gravity) => {
@@ -53,6 +57,10 @@ export class BuilderForms {
   }
 
   private onInput(e: Event): void {
+    if (e.target instanceof HTMLTextAreaElement) {
+      if (e.target.dataset.role === "description" && e.type === "input") this.editor.setDescription(e.target.value);
+      return;
+    }
     const target = e.target as HTMLInputElement | HTMLSelectElement;
     const path = target.dataset.path;
     if (!path) return;
@@ -74,9 +82,11 @@ export class BuilderForms {
       // Values changed elsewhere (dragging on the canvas) show up, except in the field being typed in.
       if (input !== document.activeElement) {
         if (input.type === "checkbox") input.checked = this.editor.text(path) === "true";
-        else if (input.value !== this.editor.text(path)) input.value = this.editor.text(path);
+        else if (input.value !== this.shown(path)) input.value = this.shown(path);
       }
       const msg = this.editor.message(path);
+      // The whole value in the tooltip too, where a narrow column cuts it.
+      if (input.type !== "checkbox" && input.title !== `${input.dataset.title ?? ""}: ${input.value}`) input.title = `${input.dataset.title ?? ""}: ${input.value}`;
       input.classList.toggle("invalid", msg !== null);
       input.setAttribute("aria-invalid", String(msg !== null));
       const slot = input.parentElement?.querySelector<HTMLElement>(".field-msg");
@@ -105,6 +115,12 @@ export class BuilderForms {
     this.refreshErrors();
   }
 
+  private setWide(wide: boolean): void {
+    this.wide = wide;
+    this.root.closest(".side")?.classList.toggle("wide", wide);
+    this.render();
+  }
+
   private section(id: string, title: string, body: HTMLElement): HTMLElement {
     const details = h("details", { class: "section", "data-section": id, open: this.open.has(id) }, h("summary", {}, title), body);
     details.addEventListener("toggle", () => {
@@ -114,16 +130,29 @@ export class BuilderForms {
     return details;
   }
 
+  /**
+   * A field's text: what was typed while it is bad, else its value in the shorter of plain
+   * and exponent form when the plain one is long ("4.4e-5", not "0.000044"); both read back
+   * as the same number.
+   */
+  private shown(path: string): string {
+    const text = this.editor.text(path);
+    if (this.editor.errors.has(path)) return text;
+    return shortNumber(text);
+  }
+
   private input(path: string, label: string, title = label, type = "text"): HTMLElement {
-    const value = this.editor.text(path);
-    const attrs: Record<string, string | boolean> = { "data-path": path, "aria-label": `${label} (${path})`, title, type, inputmode: "decimal", spellcheck: "false", autocomplete: "off" };
+    const value = type === "checkbox" ? this.editor.text(path) : this.shown(path);
+    // The message under the field is tied to it, for screen readers.
+    const msgId = `msg-${path.replace(/[^A-Za-z0-9_-]/g, "-")}`;
+    const attrs: Record<string, string | boolean> = { "data-path": path, "aria-label": `${label} (${path})`, title, "data-title": title, "aria-describedby": msgId, type, inputmode: "decimal", spellcheck: "false", autocomplete: "off" };
     if (type === "checkbox") {
       attrs.checked = value === "true";
       delete attrs.inputmode;
     } else {
       attrs.value = value;
     }
-    return h("span", { class: "field" }, h("input", attrs), h("span", { class: "field-msg", role: "alert" }));
+    return h("span", { class: "field" }, h("input", attrs), h("span", { class: "field-msg", id: msgId, role: "alert" }));
   }
 
   private labelled(label: string, field: HTMLElement): HTMLElement {
@@ -142,6 +171,8 @@ export class BuilderForms {
     return h(
       "div",
       { class: "grid2" },
+      h("label", { class: "row wide" }, h("span", { class: "label" }, "Description (what should happen)"),
+        h("textarea", { "data-role": "description", rows: 2, "aria-label": "scene description", placeholder: "e.g. A particle drops onto a floor and bounces back up.", spellcheck: "true" }, s.description)),
       this.labelled("Integrator", this.select("integrator.type", integrators.includes(s.integrator.type) ? integrators : [s.integrator.type, ...integrators], s.integrator.type, "integrator")),
       this.labelled("Time step dt", this.input("integrator.dt", "dt", "time step in seconds (> 0)")),
       this.labelled("Duration", this.input("duration", "duration", "seconds of simulation (>= 0)")),
@@ -208,12 +239,13 @@ export class BuilderForms {
     return h(
       "div",
       {},
-      h("p", { class: "hint" }, "Or on the canvas: click empty space to add, drag a particle's rim to move it, drag from its centre to set its velocity, or onto another particle to join them with a spring."),
+      h("p", { class: "hint" }, "Or on the canvas: click empty space to add; drag a particle to move it; Shift+drag it (or drag from a large particle's centre) to set its velocity, or onto another particle to join them with a spring."),
       ps.length
-        ? h("table", { class: "table" }, h("thead", {}, h("tr", {}, h("th", {}, "#"), ...PARTICLE_COLUMNS.map(([, l, t]) => h("th", { title: t }, l)), h("th", { title: "fixed in place" }, "fixed"), h("th", {}))), h("tbody", {}, ...rows))
+        ? h("table", { class: "table" }, h("thead", {}, h("tr", {}, h("th", {}, "#"), ...PARTICLE_COLUMNS.map(([, l, t]) => h("th", { title: t }, l)), h("th", { title: "fixed in place", class: "check" }, "fixed"), h("th", {}))), h("tbody", {}, ...rows))
         : null,
       pager,
-      h("button", { class: "add", "data-action": "add-particle", onclick: () => { this.toLastPage("particles", ps.length); this.editor.addParticle(); } }, "+ Add particle"),
+      h("button", { class: "add", "data-action": "add-particle", title: "Add a particle in free space in the view", onclick: () => { this.toLastPage("particles", ps.length); this.editor.addParticle(this.newParticle?.() ?? undefined); } }, "+ Add particle"),
+      h("button", { class: "add widen", "data-action": "widen", "aria-pressed": String(this.wide), title: "A wider builder, where every digit of the table shows", onclick: () => this.setWide(!this.wide) }, this.wide ? "⇥ Narrower builder" : "⇤ Wider builder"),
     );
   }
 
@@ -288,4 +320,12 @@ export class BuilderForms {
       ),
     );
   }
+}
+
+/** `text` (a number as String() writes it) in exponent form when that is shorter and the plain form is long. */
+export function shortNumber(text: string): string {
+  const v = Number(text);
+  if (text.length <= 6 || text.trim() === "" || !Number.isFinite(v)) return text;
+  const exp = v.toExponential().replace("e+", "e");
+  return exp.length < text.length ? exp : text;
 }

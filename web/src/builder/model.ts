@@ -230,6 +230,14 @@ export class SceneEditor {
     for (const [k, v] of byPath) this.serverErrors.set(k, v);
   }
 
+  /** The scene's description (what should happen), as typed: any text is good. */
+  setDescription(text: string): void {
+    if (this.scene.description === text) return;
+    this.checkpoint("field:description");
+    this.scene.description = text;
+    this.changed(false);
+  }
+
   /** Type into a field: a good value goes into the scene, a bad one is kept with its message. */
   setField(path: string, text: string): boolean {
     const spec = this.specOf(path);

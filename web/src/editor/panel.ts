@@ -66,6 +66,8 @@ export class CodePanel {
   private fileTimer: ReturnType<typeof setTimeout> | null = null;
   private restored: Stored | null;
   private tab: Tab = "problems";
+  /** Where the text is kept in the browser: the free code's key, or an exercise's (`switchStorage`). */
+  private storageKey = STORAGE_KEY;
 
   constructor(private readonly host: PanelHost) {
     this.editor = new CodeEditor($("#code-editor"), { run: () => this.run(), changed: () => this.edited() });
@@ -264,6 +266,28 @@ export class CodePanel {
 
   // --- storage and files ----------------------------------------------------------------
 
+  /**
+   * Keep the editor's text under `key` from now on (an exercise's own code; null: the
+   * free code's), after keeping the text so far under the key it belongs to. The editor
+   * then shows what was kept under `key`, or `initial` the first time. An exercise's code
+   * is never autosaved into a workspace file.
+   */
+  switchStorage(key: string | null, initial: string): void {
+    this.store(true);
+    const next = key ?? STORAGE_KEY;
+    if (next === this.storageKey) return;
+    this.storageKey = next;
+    const kept = readStored(next);
+    this.editor.setText(kept?.source ?? initial);
+    this.file = key === null && kept?.file && kept.workspace === this.workspace ? kept.file : null;
+    this.fileSaved = this.file !== null;
+    if (this.file) $<HTMLInputElement>("#code-name", this.root).value = this.file;
+    this.showFileState();
+    this.renderProblems(null);
+    this.editor.clearProblem();
+    this.store(true);
+  }
+
   private edited(): void {
     this.fileSaved = false;
     this.showFileState();
@@ -279,7 +303,7 @@ export class CodePanel {
       const source = this.editor.text;
       const data: Stored = { source, running: this.running !== null && this.running === source, file: this.file, workspace: this.workspace };
       try {
-        localStorage.setItem(STORAGE_KEY, JSON.stringify(data));
+        localStorage.setItem(this.storageKey, JSON.stringify(data));
       } catch {
         // Storage full or disabled: the code is still in the page.
       }
@@ -518,9 +542,9 @@ export class CodePanel {
   }
 }
 
-function readStored(): Stored | null {
+function readStored(key = STORAGE_KEY): Stored | null {
   try {
-    const s = JSON.parse(localStorage.getItem(STORAGE_KEY) ?? "null") as Stored | null;
+    const s = JSON.parse(localStorage.getItem(key) ?? "null") as Stored | null;
     return s && typeof s.source === "string" ? s : null;
   } catch {
     return null;

@@ -1,6 +1,7 @@
 /**
  * The player's controls: buttons, speed, timeline, time read-out, and the
- * keyboard (space play/pause, s step, r reset, arrows pan, +/- zoom, f fit).
+ * keyboard (space play/pause, s step, "," and "." one frame back and
+ * forth, r reset, arrows pan, +/- zoom, f fit), the camera's mode.
  */
 
 import { $ } from "../dom";
@@ -11,6 +12,8 @@ import type { View } from "./view";
 export interface ControlsHost {
   redraw(): void;
   fit(): void;
+  /** The camera's mode: "run" (the whole run in view) or "follow" (the particles). */
+  setCameraMode(mode: "run" | "follow"): void;
   /** Whether the run has reached the scene's duration (the server computes no more). */
   finished(): boolean;
 }
@@ -21,10 +24,11 @@ export class Controls {
   private readonly readout = $<HTMLElement>("#readout");
   private readonly speed = $<HTMLInputElement>("#speed");
   private readonly speedLabel = $<HTMLElement>("#speed-label");
+  private readonly cameraMode = $<HTMLSelectElement>("#camera-mode");
 
   constructor(
     private readonly playback: Playback,
-    private readonly store: FrameStore,
+    private readonly store: Pick<FrameStore, "count" | "t" | "stepAt" | "dropped">,
     private readonly view: View,
     private readonly host: ControlsHost,
     private readonly duration: () => number,
@@ -33,6 +37,7 @@ export class Controls {
     $("#step").addEventListener("click", () => this.playback.step(this.store.count));
     $("#reset").addEventListener("click", () => this.playback.reset());
     $("#fit").addEventListener("click", () => this.host.fit());
+    this.cameraMode.addEventListener("change", () => this.host.setCameraMode(this.cameraMode.value === "follow" ? "follow" : "run"));
     this.timeline.addEventListener("input", () => {
       this.playback.scrub(Number(this.timeline.value), this.store.count);
       this.host.redraw();
@@ -54,14 +59,25 @@ export class Controls {
     this.playback.setSpeed(this.applySpeedLabel());
   }
 
-  /** Send the chosen speed again (after a reconnect or a new scene). */
+  /** Send the chosen speed again (after a reconnect). */
   resendSpeed(): void {
     this.applySpeed();
   }
 
+  /** A new scene starts at 1x. */
+  resetSpeed(): void {
+    this.speed.value = String(SPEEDS.indexOf(1));
+    this.applySpeed();
+  }
+
+  /** Show the camera's mode in its menu (it changes when "fit view" is asked for). */
+  showCameraMode(mode: "run" | "follow"): void {
+    if (this.cameraMode.value !== mode) this.cameraMode.value = mode;
+  }
+
   private key(e: KeyboardEvent): void {
     const target = e.target as HTMLElement;
-    if (target.closest("input, select, textarea, [contenteditable]") || e.ctrlKey || e.metaKey || e.altKey) return;
+    if (e.defaultPrevented || target.closest("input, select, textarea, [contenteditable], [role=dialog]") || e.ctrlKey || e.metaKey || e.altKey) return;
     const pan = 60;
     const count = this.store.count;
     switch (e.key) {
@@ -73,6 +89,14 @@ export class Controls {
         break;
       case "r":
         this.playback.reset();
+        break;
+      case ",":
+      case "<":
+        this.playback.back(count);
+        break;
+      case ".":
+      case ">":
+        this.playback.step(count);
         break;
       case "f":
         this.host.fit();

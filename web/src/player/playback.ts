@@ -117,6 +117,14 @@ export class Playback {
     this.server.send({ type: "step", count: 1 });
   }
 
+  /** One stored frame back (pauses); at the first frame, nothing. */
+  back(count: number): void {
+    if (this.playing) this.pause();
+    this.replayStep = null;
+    this.index = Math.max(0, Math.min(count - 1, this.index - 1));
+    this.following = count > 0 && this.index === count - 1;
+  }
+
   reset(): void {
     this.playing = false;
     this.following = true;

@@ -80,6 +80,12 @@ function over(r: number, g: number, b: number, a: number, dst: number): number {
   return ((oa << 24) | (ob << 16) | (og << 8) | or) >>> 0;
 }
 
+/**
+ * Half of the coarsest subpixel grid GPUs snap vertices to (4 bits, 1/16 px): a pixel centre
+ * this close to a halfplane's line counts as on its solid side, as WebGL then draws it.
+ */
+export const LINE_SNAP_PX = 1 / 32;
+
 export class PixelLayer {
   width = 0;
   height = 0;
@@ -198,8 +204,10 @@ export class PixelLayer {
     const cg = (color >>> 8) & 255;
     const cb = (color >>> 16) & 255;
     for (let y = 0; y < h; y++) {
-      // Signed distance of pixel (x, y)'s centre from the line: d = ux * (x + 1/2) + c.
-      const c = uy * (y + 0.5 - ly) - ux * lx;
+      // Signed distance of pixel (x, y)'s centre from the line: d = ux * (x + 1/2) + c, less
+      // LINE_SNAP_PX: a centre that close to the line is on it, as a GPU that snaps the
+      // strip's corners to its subpixel grid (1/16 px and finer) draws it.
+      const c = uy * (y + 0.5 - ly) - ux * lx - LINE_SNAP_PX;
       let xa = 0;
       let xb = w;
       // Only the solid run of the row (d < 0) is visited.

@@ -28,6 +28,7 @@ export interface StrainFill {
 }
 
 import type { Drawing, RGB } from "./drawing";
+import { Overlays, discTriangles, edgeQuads, paintTracks2d, tracksAt } from "./overlays";
 import { chooseRaster, isSoftwareRenderer, packColors, PixelLayer, stripEdges, type PixelTransform, type RasterMode } from "./raster";
 import { CAPSULE_FS, CAPSULE_VS, DISC_FS, DISC_VS, FLAT_FS, FLAT_VS, LAYER_FS, LAYER_VS, POINT_FS, POINT_VS, TRI_FS, TRI_VS } from "./shaders";
 import { triangleColors } from "./strain";
@@ -89,6 +90,7 @@ interface Uniforms {
   positions: WebGLUniformLocation | null;
   texWidth: WebGLUniformLocation | null;
   color: WebGLUniformLocation | null;
+  pad: WebGLUniformLocation | null;
 }
 
 function uniforms(gl: WebGL2RenderingContext, p: WebGLProgram): Uniforms {
@@ -98,6 +100,7 @@ function uniforms(gl: WebGL2RenderingContext, p: WebGLProgram): Uniforms {
     positions: gl.getUniformLocation(p, "positions"),
     texWidth: gl.getUniformLocation(p, "texWidth"),
     color: gl.getUniformLocation(p, "color"),
+    pad: gl.getUniformLocation(p, "pad"),
   };
 }
 
@@ -114,7 +117,7 @@ export class Renderer {
   private readonly triBuffers: { positions: WebGLBuffer; colors: WebGLBuffer };
   private triPositions = new Float32Array(0);
   private triColors = new Float32Array(0);
-  private readonly u: { disc: Uniforms; capsule: Uniforms; flat: Uniforms; point: Uniforms & { pixelsPerUnit: WebGLUniformLocation | null }; line: Uniforms };
+  private readonly u: { disc: Uniforms; capsule: Uniforms; flat: Uniforms; point: Uniforms & { pixelsPerUnit: WebGLUniformLocation | null; viewportPx: WebGLUniformLocation | null }; line: Uniforms };
   private readonly pointVao: WebGLVertexArrayObject;
   private readonly lineVao: WebGLVertexArrayObject;
   private readonly maxPointSize: number;
@@ -131,6 +134,8 @@ export class Renderer {
   private drawing: Drawing | null = null;
   /** How thin edges and small discs are drawn: "auto" picks the CPU layer on a software WebGL. */
   rasterMode: RasterMode = "auto";
+  /** Other runs drawn over the scene, translucent (`overlays.ts`), at the frame index `draw` is given. */
+  readonly overlays = new Overlays();
   /** The WebGL renderer's name (as the browser reports it) and whether it is a software rasteriser. */
   readonly rendererName: string;
   readonly software: boolean;
@@ -178,7 +183,7 @@ export class Renderer {
     this.triBuffers = { positions: gl.createBuffer()!, colors: gl.createBuffer()! };
     this.u = {
       disc: uniforms(gl, this.disc), capsule: uniforms(gl, this.capsule), flat: uniforms(gl, this.flat),
-      point: { ...uniforms(gl, this.point), pixelsPerUnit: gl.getUniformLocation(this.point, "pixelsPerUnit") },
+      point: { ...uniforms(gl, this.point), pixelsPerUnit: gl.getUniformLocation(this.point, "pixelsPerUnit"), viewportPx: gl.getUniformLocation(this.point, "viewportPx") },
       line: uniforms(gl, this.line),
     };
     const range = gl.getParameter(gl.ALIASED_POINT_SIZE_RANGE) as Float32Array;
@@ -302,9 +307,10 @@ export class Renderer {
   /**
    * Draw one frame: `positions` (2N float32) of the drawing's particles and,
    * per path of the drawing, the line strip's points (2K float32 each); with
-   * `fill`, the drawing's triangles filled by their strain.
+   * `fill`, the drawing's triangles filled by their strain; `frame`, the frame
+   * store's index of `positions`, is where the overlay tracks are read (negative: none drawn).
    */
-  draw(positions: Float32Array, view: View, paths: Float32Array[], fill: StrainFill | null = null): void {
+  draw(positions: Float32Array, view: View, paths: Float32Array[], fill: StrainFill | null = null, frame = -1): void {
     const gl = this.gl;
     const d = this.drawing;
     const bg = d ? d.background : [1, 1, 1];
@@ -316,6 +322,7 @@ export class Renderer {
     if (this.cpuCanvas && this.cpuCanvas.hidden === whole) this.cpuCanvas.hidden = !whole;
     if (whole) {
       this.drawCpuCanvas(d, positions, view, paths, plan.cpuEdges);
+      this.paintOverlays(d, frame, view);
       return;
     }
     gl.viewport(0, 0, this.canvas.width, this.canvas.height);
@@ -380,6 +387,7 @@ export class Renderer {
       gl.uniformMatrix3fv(this.u.point.toClip, false, toClip);
       gl.uniform1f(this.u.point.minRadius, minRadius);
       gl.uniform1f(this.u.point.pixelsPerUnit, scale * dpr);
+      gl.uniform2f(this.u.point.viewportPx, this.canvas.width, this.canvas.height);
       gl.bindVertexArray(this.pointVao);
       gl.drawArrays(gl.POINTS, 0, n);
     } else if (glDiscs) {
@@ -389,6 +397,25 @@ export class Renderer {
       gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, n);
     }
     gl.bindVertexArray(null);
+    this.drawOverlays(d, frame, toClip, minRadius);
+  }
+
+  /** The overlay tracks over the WebGL drawing: each track's edges, then its discs, in its colour and opacity. */
+  private drawOverlays(d: Drawing, frame: number, toClip: Float32Array, minRadius: number): void {
+    for (const f of tracksAt(this.overlays, frame, d)) {
+      const colour: [number, number, number, number] = [...f.track.colour, f.track.alpha];
+      if (f.edges.length > 0) this.drawFlat(edgeQuads(f.xy, f.edges, f.edgeRadii ?? 0, minRadius), this.gl.TRIANGLES, toClip, colour);
+      this.drawFlat(discTriangles(f.xy, f.radii, minRadius), this.gl.TRIANGLES, toClip, colour);
+    }
+  }
+
+  /** The overlay tracks on the CPU canvas, over the picture drawn there. */
+  private paintOverlays(d: Drawing, frame: number, view: View): void {
+    const frames = tracksAt(this.overlays, frame, d);
+    if (frames.length === 0 || !this.cpuCtx) return;
+    const dpr = this.dpr(view);
+    const s = view.scale * dpr;
+    paintTracks2d(this.cpuCtx, frames, { ox: this.canvas.width / 2 - view.cx * s, oy: this.canvas.height / 2 + view.cy * s, s }, MIN_RADIUS_PX * dpr);
   }
 
   /** Device pixels per CSS pixel of the canvas in `view`. */
@@ -406,9 +433,10 @@ export class Renderer {
       (thinEdges ? edgeCount : 0) + (discPx <= CPU_DISC_DIAMETER_PX ? d.n : 0));
     return {
       thinEdges, edgeCount,
-      asPoints: discPx + 1 <= this.maxPointSize,
+      asPoints: discPx + 4 <= this.maxPointSize, // the sprite is ceil(2r + 3) pixels
       cpuEdges: cpu && thinEdges && edgeCount > 0,
-      cpuDiscs: cpu && d.n > 0 && discPx <= CPU_DISC_DIAMETER_PX,
+      // Forced onto the CPU, discs of every size are drawn there (the same picture as WebGL's).
+      cpuDiscs: cpu && d.n > 0 && (this.rasterMode === "cpu" || discPx <= CPU_DISC_DIAMETER_PX),
     };
   }
 
@@ -518,6 +546,8 @@ export class Renderer {
     const gl = this.gl;
     gl.uniformMatrix3fv(u.toClip, false, toClip);
     gl.uniform1f(u.minRadius, minRadius);
+    // A pixel and a half, in scene units: room for the anti-aliased rim (minRadius is 0.75 px).
+    gl.uniform1f(u.pad, 2 * minRadius);
     gl.uniform1i(u.positions, 0);
     gl.uniform1i(u.texWidth, width);
   }

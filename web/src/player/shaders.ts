@@ -11,22 +11,29 @@ vec2 positionOf(int i) {
 /** The vertex shaders' last line for a `position` in scene units. */
 const TO_CLIP = "gl_Position = vec4((toClip * vec3(position, 1.0)).xy, 0.0, 1.0);";
 
-/** Discs: one instanced quad per particle, cut to a circle in the fragment shader. */
+/**
+ * Discs: one instanced quad per particle, cut to a circle in the fragment
+ * shader. The quad reaches `pad` (scene units: a pixel) beyond the disc, so
+ * that the anti-aliased rim (coverage r + 1/2 - d pixels) is never cut flat
+ * where the circle touches the quad's sides.
+ */
 export const DISC_VS = `#version 300 es
 layout(location = 0) in vec2 corner;
 layout(location = 1) in float radius;
 layout(location = 2) in vec3 color;
 uniform mat3 toClip;
 uniform float minRadius;
+uniform float pad;
 ${FETCH}
 out vec2 local;
 out vec3 vColor;
 void main() {
   vec2 c = positionOf(gl_InstanceID);
   float r = max(radius, minRadius);
-  local = corner;
+  float reach = r + pad;
+  local = corner * (reach / r);
   vColor = color;
-  vec3 p = toClip * vec3(c + corner * r, 1.0);
+  vec3 p = toClip * vec3(c + corner * reach, 1.0);
   gl_Position = vec4(p.xy, 0.0, 1.0);
 }`;
 
@@ -51,6 +58,7 @@ layout(location = 2) in float radius;
 layout(location = 3) in vec3 color;
 uniform mat3 toClip;
 uniform float minRadius;
+uniform float pad;
 ${FETCH}
 out vec2 world;
 flat out vec2 a;
@@ -65,7 +73,9 @@ void main() {
   float len = length(d);
   vec2 dir = len > 0.0 ? d / len : vec2(1.0, 0.0);
   vec2 perp = vec2(-dir.y, dir.x);
-  world = a + dir * mix(-r, len + r, corner.x) + perp * (corner.y * r);
+  // As the discs': the quad reaches a pixel beyond the capsule, for its anti-aliased rim.
+  float reach = r + pad;
+  world = a + dir * mix(-reach, len + reach, corner.x) + perp * (corner.y * reach);
   vColor = color;
   vec3 p = toClip * vec3(world, 1.0);
   gl_Position = vec4(p.xy, 0.0, 1.0);
@@ -122,7 +132,10 @@ void main() { outColor = color; }`;
 
 /**
  * Small discs as point sprites: one vertex per particle instead of an
- * instanced quad (far fewer triangles for a software rasteriser).
+ * instanced quad (far fewer triangles for a software rasteriser). The
+ * coverage is computed from the fragment's window position and the disc's
+ * centre, not from gl_PointCoord: a rasteriser may round a sprite's size, and
+ * the disc must keep its radius (and its rim) whatever the square drawn.
  */
 export const POINT_VS = `#version 300 es
 layout(location = 0) in vec2 position;
@@ -131,23 +144,28 @@ layout(location = 2) in vec3 color;
 uniform mat3 toClip;
 uniform float pixelsPerUnit;   // device pixels per scene unit
 uniform float minRadius;
+uniform vec2 viewportPx;       // the drawing buffer's size in device pixels
 out vec3 vColor;
-out float sizePx;
+flat out vec2 centrePx;
+flat out float radiusPx;
 void main() {
   vColor = color;
-  sizePx = 2.0 * max(radius, minRadius) * pixelsPerUnit + 1.0;
-  gl_PointSize = sizePx;
+  radiusPx = max(radius, minRadius) * pixelsPerUnit;
+  // Room for the anti-aliased rim (r + 1/2) and a rounded-down size.
+  gl_PointSize = ceil(2.0 * radiusPx + 3.0);
   ${TO_CLIP}
+  centrePx = (gl_Position.xy * 0.5 + 0.5) * viewportPx;
 }`;
 
 export const POINT_FS = `#version 300 es
 precision highp float;
 in vec3 vColor;
-in float sizePx;
+flat in vec2 centrePx;
+flat in float radiusPx;
 out vec4 outColor;
 void main() {
-  float d = length(gl_PointCoord * 2.0 - 1.0) * sizePx * 0.5;  // pixels from the centre
-  float alpha = clamp(sizePx * 0.5 - 0.5 - d + 0.5, 0.0, 1.0);
+  float d = distance(gl_FragCoord.xy, centrePx);  // pixels from the centre
+  float alpha = clamp(radiusPx + 0.5 - d, 0.0, 1.0);
   if (alpha <= 0.0) discard;
   outColor = vec4(vColor, alpha);
 }`;

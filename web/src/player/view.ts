@@ -19,6 +19,11 @@ export const MIN_HALF = 1e-6;
 export const MAX_HALF = 1e7;
 
 export class View {
+  /**
+   * How many times the user moved the view (pan, zoom): the camera leaves the
+   * view alone from the first such move until "fit view" is asked for.
+   */
+  userMoves = 0;
   cx = 0;
   cy = 0;
   half = 1;
@@ -48,6 +53,7 @@ export class View {
 
   /** Move the view by a drag of (dx, dy) CSS pixels: the scene follows the pointer. */
   panPixels(dx: number, dy: number): void {
+    this.userMoves++;
     const s = this.scale;
     this.cx -= dx / s;
     this.cy += dy / s;
@@ -55,6 +61,7 @@ export class View {
 
   /** Zoom by `factor` (> 1 zooms in) keeping the scene point under (sx, sy) in place. */
   zoomAt(sx: number, sy: number, factor: number): void {
+    this.userMoves++;
     const [wx, wy] = this.screenToWorld(sx, sy);
     this.half = Math.min(MAX_HALF, Math.max(MIN_HALF, this.half / factor));
     const [nx, ny] = this.screenToWorld(sx, sy);
@@ -109,4 +116,88 @@ export function fitView(viewport: Viewport | null, positions: ArrayLike<number>,
   const tall = Math.max(1 / aspect, 1);
   const half = Math.max((maxX - minX) / 2 / wide, (maxY - minY) / 2 / tall, 0.5) * 1.1;
   return { cx: (minX + maxX) / 2, cy: (minY + maxY) / 2, half };
+}
+
+/** An axis-aligned box in scene units; empty while minX > maxX. */
+export interface Bounds {
+  minX: number;
+  minY: number;
+  maxX: number;
+  maxY: number;
+}
+
+export function emptyBounds(): Bounds {
+  return { minX: Infinity, minY: Infinity, maxX: -Infinity, maxY: -Infinity };
+}
+
+export function isEmpty(b: Bounds): boolean {
+  return !(b.minX <= b.maxX && b.minY <= b.maxY);
+}
+
+/**
+ * Grow `b` (in place) by the discs of one frame: `positions` (2N, scene units)
+ * with `radii` (N, scene units; missing ones count as 0). Non-finite positions
+ * (a run that blew up) are skipped. Returns `b`.
+ */
+export function extendByDiscs(b: Bounds, positions: ArrayLike<number>, radii: ArrayLike<number>): Bounds {
+  const n = Math.floor(positions.length / 2);
+  let { minX, minY, maxX, maxY } = b;
+  for (let i = 0; i < n; i++) {
+    const x = positions[2 * i]!;
+    const y = positions[2 * i + 1]!;
+    if (!Number.isFinite(x) || !Number.isFinite(y)) continue;
+    const r = radii[i] ?? 0;
+    if (x - r < minX) minX = x - r;
+    if (x + r > maxX) maxX = x + r;
+    if (y - r < minY) minY = y - r;
+    if (y + r > maxY) maxY = y + r;
+  }
+  b.minX = minX;
+  b.minY = minY;
+  b.maxX = maxX;
+  b.maxY = maxY;
+  return b;
+}
+
+/** Grow `b` (in place) by the point (x, y); returns `b`. */
+export function extendByPoint(b: Bounds, x: number, y: number): Bounds {
+  if (!Number.isFinite(x) || !Number.isFinite(y)) return b;
+  b.minX = Math.min(b.minX, x);
+  b.maxX = Math.max(b.maxX, x);
+  b.minY = Math.min(b.minY, y);
+  b.maxY = Math.max(b.maxY, y);
+  return b;
+}
+
+/** The union of two boxes (a new box). */
+export function union(a: Bounds, b: Bounds): Bounds {
+  return { minX: Math.min(a.minX, b.minX), minY: Math.min(a.minY, b.minY), maxX: Math.max(a.maxX, b.maxX), maxY: Math.max(a.maxY, b.maxY) };
+}
+
+/** The part of the scene plane a view shows on a canvas of `aspect` = width / height. */
+export function boundsOfView(v: ViewState, aspect: number): Bounds {
+  const hx = v.half * Math.max(aspect, 1);
+  const hy = v.half * Math.max(1 / aspect, 1);
+  return { minX: v.cx - hx, minY: v.cy - hy, maxX: v.cx + hx, maxY: v.cy + hy };
+}
+
+/**
+ * The smallest view showing box `b` with `margin` (a fraction of the box's
+ * size, each side) on a canvas of `aspect`; at least `minHalf` across the
+ * smaller side. An empty box gives the view of the origin, 5 units across.
+ */
+export function viewOfBounds(b: Bounds, aspect: number, margin = 0.1, minHalf = 0.5): ViewState {
+  if (isEmpty(b)) return { cx: 0, cy: 0, half: 5 };
+  const wide = Math.max(aspect, 1);
+  const tall = Math.max(1 / aspect, 1);
+  const half = Math.max((b.maxX - b.minX) / 2 / wide, (b.maxY - b.minY) / 2 / tall, minHalf) * (1 + margin);
+  return { cx: (b.minX + b.maxX) / 2, cy: (b.minY + b.maxY) / 2, half };
+}
+
+/** Whether view `v` on a canvas of `aspect` shows all of box `b` (an empty box always is). */
+export function shows(v: ViewState, aspect: number, b: Bounds): boolean {
+  if (isEmpty(b)) return true;
+  const s = boundsOfView(v, aspect);
+  const eps = 1e-9 * Math.max(1, v.half);
+  return b.minX >= s.minX - eps && b.maxX <= s.maxX + eps && b.minY >= s.minY - eps && b.maxY <= s.maxY + eps;
 }

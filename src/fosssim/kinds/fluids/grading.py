@@ -18,7 +18,7 @@ from types import ModuleType
 
 import numpy as np
 
-from fosssim.grading import verdict_lines
+from fosssim.grading import completion_note, nan_max, residual_row, verdict_lines
 from fosssim.kinds.fluids.model import FluidModel
 from fosssim.kinds.fluids.state import from_fields
 from fosssim.kinds.fluids.step import kernels, step
@@ -60,10 +60,8 @@ class FluidGradeReport:
         t = self.tolerances
         lines = [f"graded {self.steps} steps"]
         for f in _GRADED:
-            for what, value, tol in (("accumulated", self.accumulated[f], t.accumulated),
-                                     ("maximum", self.maximum[f], t.maximum)):
-                mark = "ok  " if value < tol else "FAIL"
-                lines.append(f"  {mark} {what + ' ' + f:<22} {value:.6e}  (must be < {tol:.0e})")
+            lines += [residual_row(f"accumulated {f}", self.accumulated[f], t.accumulated),
+                      residual_row(f"maximum {f}", self.maximum[f], t.maximum)]
         for f in _REPORTED:
             lines.append(f"  info {'accumulated ' + f:<22} {self.accumulated[f]:.6e}  "
                          f"(maximum {self.maximum[f]:.3e}; not graded)")
@@ -84,9 +82,9 @@ def grade_fluid(model: FluidModel, num_steps: int, submission: FluidTrajectory,
         report.notes.append(f"the submission is a {submission.n}x{submission.n} grid, "
                             f"the scene's {model.n}x{model.n}")
         return report
-    if frames < num_steps + 1:
-        report.notes.append(f"did not run to completion: {frames} frames, the scene takes "
-                            f"{num_steps} steps ({num_steps + 1} frames)")
+    note = completion_note(frames, num_steps)
+    if note is not None:
+        report.notes.append(note)
     steps = min(frames - 1, num_steps)
     report.steps = max(steps, 0)
     for k in range(1, steps + 1):
@@ -101,7 +99,7 @@ def grade_fluid(model: FluidModel, num_steps: int, submission: FluidTrajectory,
             if np.isnan(total):
                 worst = total = float("nan")
             report.accumulated[f] += total
-            report.maximum[f] = worst if np.isnan(worst) else max(report.maximum[f], worst)
+            report.maximum[f] = nan_max(report.maximum[f], worst)
             if f in _GRADED and not reason:
                 if not (worst < tolerances.maximum):
                     reason = f"a value of {f} is off by {worst:.3e}"

@@ -19,6 +19,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from fosssim.kinds.stepping import steps_for
 from fosssim.scene import Problem
 
 __all__ = ["FluidScene", "DyeBlob", "FluidSource", "check_fluid_scene",
@@ -80,10 +81,8 @@ class FluidScene(_Model):
 
     @property
     def num_steps(self) -> int:
-        """Steps the original takes: ceil(duration / dt) in float64 (0.3 s: 30 steps); a
-        ratio too large for a float64 counts as 2**63 - 1, more than any run could take."""
-        ratio = self.duration / self.dt
-        return int(math.ceil(ratio)) if math.isfinite(ratio) else 2**63 - 1
+        """Steps the original takes: ceil(duration / dt) in float64 (0.3 s: 30 steps)."""
+        return steps_for(self.duration, self.dt)
 
     @property
     def is_course_scene(self) -> bool:

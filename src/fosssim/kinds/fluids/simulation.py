@@ -7,8 +7,6 @@ between steps). No I/O, no drawing.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
-
 import numpy as np
 from numpy.typing import NDArray
 
@@ -16,13 +14,14 @@ from fosssim.kinds.fluids.model import FluidModel, compile_model
 from fosssim.kinds.fluids.scene import FluidScene
 from fosssim.kinds.fluids.state import FluidState, initial_state
 from fosssim.kinds.fluids.step import divergence, kernels, step
+from fosssim.kinds.stepping import SteppedSimulation
 
 __all__ = ["FluidSimulation"]
 
 FloatArray = NDArray[np.float64]
 
 
-class FluidSimulation:
+class FluidSimulation(SteppedSimulation[FluidState]):
     """Steps a fluid scene. ``sweeps``: "auto" (compiled where numba is installed), "numpy",
     "numba"."""
 
@@ -32,22 +31,6 @@ class FluidSimulation:
         self.sweeps = kernels(sweeps)
         self.state: FluidState = initial_state(scene)
         self.diverged_at: int | None = None
-
-    @property
-    def dt(self) -> float:
-        return self.model.dt
-
-    @property
-    def t(self) -> float:
-        return self.state.step * self.model.dt
-
-    @property
-    def step_index(self) -> int:
-        return self.state.step
-
-    @property
-    def num_steps(self) -> int:
-        return self.scene.num_steps
 
     def reset(self) -> None:
         self.state = initial_state(self.scene)
@@ -59,16 +42,6 @@ class FluidSimulation:
                                              and np.isfinite(self.state.v).all()):
             self.diverged_at = self.state.step
         return self.state
-
-    def states(self, steps: int | None = None,
-               progress: Callable[[int], None] | None = None) -> Iterator[FluidState]:
-        """The current state, then one per step, ``steps`` (default: the scene's) in all."""
-        steps = self.num_steps if steps is None else steps
-        yield self.state
-        for k in range(steps):
-            yield self.step()
-            if progress is not None:
-                progress(k + 1)
 
     # --- read-outs ----------------------------------------------------------------
     def kinetic_energy(self) -> float:

@@ -24,7 +24,7 @@ from typing import BinaryIO
 import numpy as np
 from numpy.typing import NDArray
 
-from fosssim.io.trajectory import TrajectoryError
+from fosssim.io.trajectory import TrajectoryError, load_npz, read_trajectory_bytes, save_npz
 from fosssim.kinds.fluids.state import FluidState
 
 __all__ = ["FluidTrajectory", "FluidBinWriter", "FluidNpzWriter", "read_fluid_bin",
@@ -107,17 +107,13 @@ class FluidNpzWriter:
         arrays["t"] = np.array([s.step * self.dt for s in self.states])
         arrays["dt"] = np.float64(self.dt)
         arrays["n"] = np.int64(n)
-        with open(path, "wb") as f:
-            np.savez(f, **arrays)
+        save_npz(path, arrays)
 
 
 def read_fluid_bin(path: str | Path, n: int) -> FluidTrajectory:
     """Read a binary fluid trajectory of an N-grid; TrajectoryError if it does not fit."""
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise TrajectoryError(f"cannot read trajectory {path}: {exc.strerror}") from None
+    data = read_trajectory_bytes(path)
     size = frame_bytes(n)
     if not data or len(data) % size:
         raise TrajectoryError(
@@ -140,14 +136,7 @@ def read_fluid_bin(path: str | Path, n: int) -> FluidTrajectory:
 
 def read_fluid_npz(path: str | Path, n: int) -> FluidTrajectory:
     """Read an .npz written by :class:`FluidNpzWriter` for an N-grid."""
-    try:
-        z = np.load(path)
-    except (OSError, ValueError) as exc:
-        raise TrajectoryError(f"cannot read {path} as .npz: {exc}") from None
-    missing = [k for k in (*FIELDS, "visc") if k not in z]
-    if missing:
-        raise TrajectoryError(f"{path} has no {', '.join(missing)} array(s); "
-                              "not a fosssim fluid .npz")
+    z = load_npz(path, (*FIELDS, "visc"), "fluid")
     frames = int(z["u"].shape[0])
     for f, shape in _shapes(n).items():
         if z[f].shape != (frames, *shape):

@@ -26,7 +26,9 @@ from typing import TYPE_CHECKING, Any
 
 from fosssim.kinds.fluids.scene import (COURSE_DT, COURSE_ITERATIONS, COURSE_N, DyeBlob,
                                         FluidScene, FluidSource, check_fluid_scene)
-from fosssim.scene import Problem, SceneError
+from fosssim.kinds import FLUIDS
+from fosssim.kinds.reading import (is_kind_document, is_kind_file, raise_located, read_switch,
+                                   read_with_reader, require_elements)
 
 if TYPE_CHECKING:
     from fosssim.io.xml import Element, Warn, _Reader
@@ -39,37 +41,13 @@ _SINGLETONS = ("simtype", "description", *_REQUIRED, "fluidgrid", "vorticityconf
 
 def is_fluid_document(children: list[Element]) -> bool:
     """Whether the first ``<simtype>`` among the root's children says stable-fluids."""
-    for e in children:
-        if e.name == "simtype":
-            return e.attrs.get("type", "").strip() == "stable-fluids"
-    return False
-
-
-def _switch(r: _Reader, e: Element, name: str) -> bool:
-    """advect / project: only "0" and "1" are read (default 1)."""
-    raw = e.attrs.get(name)
-    if raw is None:
-        return True
-    s = raw.strip()
-    if s not in ("0", "1"):
-        r.problem(e, None, name, f"expected 0 or 1, got '{raw}'")
-        return True
-    return s == "1"
+    return is_kind_document(children, FLUIDS)
 
 
 def parse_fluid_scene(root: Element, children: list[Element], file: str,
                       warn: Warn | None) -> FluidScene:
     """The fluid scene of a tokenized document; SceneError naming every problem found."""
-    from fosssim.catalogue import Catalogue
-    from fosssim.io.xml import _Reader
-
-    r = _Reader(file, warn, Catalogue.builtin())
-    try:
-        return _read_children(r, root, children, file)
-    finally:
-        flush = getattr(getattr(r, "warnings", None), "flush", None)
-        if flush is not None:  # the reader may collect its warnings to say each kind once
-            flush()
+    return read_with_reader(file, warn, lambda r: _read_children(r, root, children, file))
 
 
 def _read_children(r: _Reader, root: Element, children: list[Element], file: str) -> FluidScene:
@@ -94,29 +72,18 @@ def _read_children(r: _Reader, root: Element, children: list[Element], file: str
                 u=r.number(e, k, "u", 0.0), v=r.number(e, k, "v", 0.0)))
         else:
             r.warn(f"{file}:{e.line}: <{name}> is not part of a stable-fluids scene; ignored")
-    for what in _REQUIRED:
-        if what not in seen:
-            r.problems.append(Problem(what, None, None, f"the scene has no <{what}> element",
-                                      line=root.line, file=file))
+    require_elements(r, root, seen, _REQUIRED, file)
     scene = FluidScene(**data)
-    unread = {(p.kind, p.index, p.attribute) for p in r.problems}
-    problems = []
-    for p in check_fluid_scene(scene):
-        if (p.kind, p.index, p.attribute) in unread:
-            continue  # the value could not be read: said already
-        e = r.where.get((p.kind, p.index))
-        line = (e.attr_lines.get(p.attribute or "", e.line) if e is not None else None)
-        problems.append(Problem(p.kind, p.index, p.attribute, p.message, line=line, file=file))
-    if r.problems or problems:
-        raise SceneError(r.problems + problems)
+    raise_located(r, check_fluid_scene(scene), file)
     return scene
 
 
 def _read_singleton(r: _Reader, e: Element, data: dict[str, Any]) -> None:
     name = e.name
     if name == "simtype":
-        data["advect"] = _switch(r, e, "advect")
-        data["project"] = _switch(r, e, "project")
+        # advect / project: default 1
+        data["advect"] = read_switch(r, e, None, "advect", True)
+        data["project"] = read_switch(r, e, None, "project", True)
     elif name == "description":
         data["description"] = e.attrs.get("text", "")
     elif name == "velocityfieldpattern":
@@ -164,15 +131,4 @@ def fluid_scene_to_xml(scene: FluidScene) -> str:
 
 def is_fluid_file(path: str) -> bool:
     """Whether the scene file at ``path`` is a stable-fluids scene (False when unreadable)."""
-    import json
-    from pathlib import Path
-
-    from fosssim.io.xml import _Tokens
-    try:
-        text = Path(path).read_text(encoding="utf-8", errors="replace")
-        if Path(path).suffix.lower() == ".json":
-            data = json.loads(text)
-            return isinstance(data, dict) and data.get("simtype") == "stable-fluids"
-        return is_fluid_document(_Tokens(text, path).elements()[1])
-    except Exception:  # noqa: BLE001 - the real reader reports what is wrong
-        return False
+    return is_kind_file(path, FLUIDS)

@@ -4,7 +4,8 @@
  * at the cell centres, pressure). See `src/fosssim/kinds/fluids/frames.py`.
  */
 
-import { FLUID_LAYERS, FRAME_HEADER_BYTES, FRAME_KIND_FLUID, FRAME_OFFSETS } from "../../protocol";
+import { decodeFrameHeader, frameKind } from "../../header";
+import { FLUID_LAYERS, FRAME_HEADER_BYTES, FRAME_KIND_FLUID } from "../../protocol";
 
 export interface FluidFrame {
   step: number;
@@ -25,13 +26,14 @@ export function decodeFluidFrame(buffer: ArrayBuffer, n: number): FluidFrame {
     throw new Error(`a fluid frame of a ${n}x${n} grid has ${need} bytes, got ${buffer.byteLength}`);
   }
   const view = new DataView(buffer);
-  const kind = view.getUint32(FRAME_OFFSETS.kind, true);
+  const kind = frameKind(view);
   if (kind !== FRAME_KIND_FLUID) throw new Error(`not a fluid frame (kind ${kind})`);
+  const header = decodeFrameHeader(view);
   const layer = (k: number) => new Float32Array(buffer, FRAME_HEADER_BYTES + 4 * k * cells, cells);
   return {
-    step: view.getUint32(FRAME_OFFSETS.step, true),
-    t: view.getFloat64(FRAME_OFFSETS.t, true),
-    kinetic: view.getFloat64(FRAME_OFFSETS.kinetic, true),
+    step: header.step,
+    t: header.t,
+    kinetic: header.kinetic,
     n,
     dye: layer(0),
     u: layer(1),

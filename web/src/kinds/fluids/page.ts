@@ -6,8 +6,9 @@
  */
 
 import "../../style.css";
-import { Connection, wsUrl } from "../../connection";
+import type { Connection } from "../../connection";
 import { $ } from "../../dom";
+import { pageConnection, problemLines, showConnection } from "../status";
 import type { FluidScene, ServerMessage } from "../../protocol";
 import { decodeFluidFrame, dyeStats, type FluidFrame } from "./codec";
 import { colourMap, drawArrows, type Layer } from "./draw";
@@ -57,9 +58,8 @@ class FluidPage {
 
   constructor() {
     this.scene = sceneFromForm(this.form);
-    this.connection = new Connection(wsUrl(location), {
+    this.connection = pageConnection({
       onOpen: () => this.onOpen(),
-      onClose: () => this.setConnection(false),
       onMessage: (m) => this.onMessage(m),
       onBinary: (b) => this.onFrame(b),
     });
@@ -76,14 +76,8 @@ class FluidPage {
     };
   }
 
-  private setConnection(up: boolean): void {
-    const el = $("#connection");
-    el.textContent = up ? "connected" : "reconnecting…";
-    el.classList.toggle("bad", !up);
-  }
-
   private onOpen(): void {
-    this.setConnection(true);
+    showConnection(true);
     this.load();
   }
 
@@ -104,7 +98,7 @@ class FluidPage {
         $("#fluid-play").textContent = m.playing ? "❚❚ Pause" : "▶ Play";
         break;
       case "problems":
-        this.problems(m.problems.map((p) => `${p.kind}${p.attribute ? ` (${p.attribute})` : ""}: ${p.message}`));
+        this.problems(problemLines(m.problems));
         break;
       case "error":
         this.problems([m.message]);

@@ -1,0 +1,126 @@
+"""Numerical kernels of the particle simulator: pure functions over flat arrays.
+
+Every kernel has a plain numpy form and a compiled twin that gives the same bits:
+
+- ``pairs``: per-pair gradients of springs and gravitation, (K, 2) arrays (numpy).
+- ``blocks``: a fixed split of the particles into contiguous blocks, each with the range
+  of pair indices that touch it (how the compiled kernels use both cores without
+  changing any sum's order).
+- ``pairs_numba``: the compiled twins: pair gradients gathered per particle in pair
+  order (the order of the numpy path's CSR scatter), the all-pairs gravitation using
+  the pair symmetry, and the fused symplectic Euler step of springs, uniform fields
+  and drag.
+- ``stream``: the STREAM triad, the machine's memory bandwidth as the benchmarks use it.
+
+:func:`compiled` returns the compiled module, or None where numba is not installed or
+``FOSSSIM_KERNELS=numpy`` asks for the plain path. The compiled kernels are cached on disk
+(numba ``cache=True``, in ``__pycache__`` beside this package, or ``NUMBA_CACHE_DIR``).
+"""
+
+from __future__ import annotations
+
+import glob
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from types import ModuleType
+
+__all__ = ["compiled", "threads", "threads_for", "warm"]
+
+_loaded: list[ModuleType | None] = []
+_copies: list[Path] = []  # cache folders copied by _prepare_cache
+
+
+def compiled() -> ModuleType | None:
+    """``fosssim.kernels.pairs_numba``, or None (no numba, or ``FOSSSIM_KERNELS=numpy``)."""
+    if os.environ.get("FOSSSIM_KERNELS", "auto") == "numpy":
+        return None
+    if not _loaded:
+        try:
+            import numba  # noqa: F401
+        except ImportError:  # numba missing: the numpy path gives the same numbers
+            _loaded.append(None)
+        else:
+            _prepare_cache()
+            from fosssim.kernels import pairs_numba
+
+            _loaded.append(pairs_numba)
+    return _loaded[0]
+
+
+def _writable(folder: Path) -> bool:
+    try:
+        folder.mkdir(exist_ok=True)
+        tempfile.TemporaryFile(dir=folder).close()
+    except OSError:
+        return False
+    return True
+
+
+def _prepare_cache() -> None:
+    """Where the compiled kernels' disk cache is: ``__pycache__`` beside this package when
+    it is writable (numba's default), or ``NUMBA_CACHE_DIR`` when set. In a read-only tree
+    (the sandbox's workers see the package through a read-only mount) numba would find no
+    place at all and refuse to cache; the cached kernels are then copied into a folder of
+    the temporary directory, which numba is pointed at, so they load instead of compiling.
+    """
+    import numba
+
+    here = Path(__file__).resolve().parent
+    if numba.config.CACHE_DIR or _writable(here / "__pycache__"):
+        return
+    folder = Path(tempfile.gettempdir()) / "fosssim-numba-cache"
+    # numba's folder for this package's files under CACHE_DIR ("<dir>_<sha1 of path>")
+    from numba.core.caching import _CacheLocator
+
+    sub = folder / _CacheLocator.get_suitable_cache_subpath(str(here / "pairs_numba.py"))
+    sub.mkdir(parents=True, exist_ok=True)
+    for f in glob.glob(str(here / "__pycache__" / "*.nb[ic]")):
+        target = sub / os.path.basename(f)
+        if not target.exists():
+            shutil.copyfile(f, target)
+    numba.config.CACHE_DIR = str(folder)
+    _copies.append(folder)
+
+
+_serial_only: list[bool] = []
+
+
+def threads() -> int:
+    """How many threads the compiled kernels split their work for (numba's thread count,
+    ``NUMBA_NUM_THREADS``); 1 without numba or after ``warm(parallel=False)``. Only speed
+    depends on it."""
+    if compiled() is None or _serial_only:
+        return 1
+    import numba
+
+    return int(numba.get_num_threads())
+
+
+def threads_for(work: int) -> int:
+    """Threads worth using for ``work`` pairs + particles: 1 below the blocks' threshold
+    (without asking numba, whose first thread count starts its threads: ~0.4 s)."""
+    from fosssim.kernels.blocks import PARALLEL_THRESHOLD
+
+    return threads() if work >= PARALLEL_THRESHOLD else 1
+
+
+def warm(parallel: bool = True) -> None:
+    """Compile (or load from the disk cache) every compiled kernel and start numba's threads.
+
+    ``parallel=False``: the one-thread kernels only, and no threads from then on (the
+    sandbox's workers: they call this before they lose their file system, after which a
+    kernel can neither be read from the cache nor a thread layer loaded; and a worker's
+    session has one core's share anyway); a cache copied into the temporary folder is
+    removed once they are loaded.
+    """
+    if not parallel:
+        _serial_only.append(True)
+    mod = compiled()
+    if mod is not None:
+        mod.warm(parallel)
+    if not parallel:
+        # the kernels are in memory now: the copy would only be left in the worker's folder
+        for folder in _copies:
+            shutil.rmtree(folder, ignore_errors=True)

@@ -1,0 +1,46 @@
+"""Per-pair gradients of springs and gravitation, in numpy (the plain path).
+
+Shapes: ``x``, ``v`` are (2N,) float64 (particle p at [2p, 2p+1]); ``i``, ``j`` are (K,)
+int64 particle indices; per-pair parameters are (K,). Each function returns ``g`` of
+shape (K, 2): +dU/dx on particle j (and -g on particle i). Units are the scene's.
+
+``pairs_numba`` computes the same values with the same operations in the same order,
+so the two give the same bits.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["geometry", "spring_gradients", "gravity_gradients"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+
+def geometry(x: FloatArray, i: IntArray, j: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``d = x_j - x_i`` (K, 2), ``l = |d|`` (K,), ``n = d / l`` (K, 2)."""
+    X = x.reshape(-1, 2)
+    d = np.take(X, j, axis=0)  # np.take gathers rows several times faster than X[j]
+    d -= np.take(X, i, axis=0)
+    l = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
+    return d, l, d / l[:, None]
+
+
+def spring_gradients(x: FloatArray, v: FloatArray, i: IntArray, j: IntArray, k: FloatArray,
+                     l0: FloatArray, b: FloatArray, damped: bool) -> FloatArray:
+    """Springs U = k/2 (l - l0)^2 with damping b n (n . dv): ``k (l - l0) n + b (n . dv) n``."""
+    _, l, n = geometry(x, i, j)
+    g = (k * (l - l0))[:, None] * n
+    if damped:
+        V = v.reshape(-1, 2)
+        dv = V[j] - V[i]
+        g += (b * (n[:, 0] * dv[:, 0] + n[:, 1] * dv[:, 1]))[:, None] * n
+    return g
+
+
+def gravity_gradients(x: FloatArray, i: IntArray, j: IntArray, Gmm: FloatArray) -> FloatArray:
+    """Gravitation U = -G m_i m_j / l (``Gmm`` = G m_i m_j): ``(Gmm / l^2) n``."""
+    _, l, n = geometry(x, i, j)
+    return (Gmm / (l * l))[:, None] * n

@@ -1,0 +1,386 @@
+"""Compiled twins of ``pairs`` (and of the steps built on it), with numba.
+
+Same operations, same order, same bits as the numpy path: numba compiles without
+fast-math, so nothing is reordered or fused (no FMA); a pair's gradient is computed as
+``pairs`` writes it, and each particle's sum adds its pairs' terms in pair order,
+starting from 0.0, as the CSR scatter of the numpy path does (``sparse.Scatter``).
+
+Both cores: the particles are split into blocks (``blocks.split``); a block visits the
+pairs that touch it and adds to its own particles only, so no two threads write the
+same entry and no sum depends on the number of threads. Pairs across two blocks are
+computed by both (a few per cent of a cloth's springs).
+
+Shapes: ``x``, ``v``, ``m`` (2N,) float64; ``fixed`` (N,) bool; ``i``, ``j`` (K,) int64;
+per-pair parameters (K,) float64; ``grad`` (2N,) float64, added to in place.
+Importing this module raises ImportError where numba is not installed.
+"""
+
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+
+import numba
+import numpy as np
+from numba import prange
+from numpy.typing import NDArray
+
+from fosssim.kernels.blocks import Blocks
+
+_threads: list[ThreadPoolExecutor] = []
+
+
+def _pool() -> ThreadPoolExecutor:
+    """Threads for kernels whose blocks run as separate calls (numba's own threads run the
+    prange loops)."""
+    if not _threads:
+        _threads.append(ThreadPoolExecutor(max(2, numba.get_num_threads()),
+                                           thread_name_prefix="fosssim-kernels"))
+    return _threads[0]
+
+__all__ = ["pairs_add", "allpairs_gravity_add", "symplectic_fused", "warm",
+           "SPRING", "GRAVITY", "MASS_FIELD", "UNIT_FIELD", "DRAG"]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+_jit = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
+_pjit = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy", parallel=True)
+
+SPRING = 0   # p1 = k, p2 = l0, p3 = b
+GRAVITY = 1  # p1 = G m_i m_j
+# Per-particle terms of the fused step, in the forces' order (``ops``: kind, ax, ay):
+MASS_FIELD = 0  # grad -= m * (ax, ay)          (simple gravity)
+UNIT_FIELD = 1  # grad -= 1.0 * (ax, ay)        (constant force)
+DRAG = 2        # grad += ax * v                (drag, coefficient ax)
+
+
+@_jit
+def _pair(kind: int, x: FloatArray, v: FloatArray, a: int, c: int, p1: float, p2: float,
+          p3: float, damped: bool) -> tuple[float, float]:
+    """+grad U on particle c of pair (a, c) (minus it on a), as ``pairs`` computes it."""
+    dx = x[2 * c] - x[2 * a]
+    dy = x[2 * c + 1] - x[2 * a + 1]
+    l = np.sqrt(dx * dx + dy * dy)
+    nx = dx / l
+    ny = dy / l
+    if kind == GRAVITY:
+        s = p1 / (l * l)
+        return s * nx, s * ny
+    s = p1 * (l - p2)
+    gx = s * nx
+    gy = s * ny
+    if damped:
+        dvx = v[2 * c] - v[2 * a]
+        dvy = v[2 * c + 1] - v[2 * a + 1]
+        t = p3 * (nx * dvx + ny * dvy)
+        gx = gx + t * nx
+        gy = gy + t * ny
+    return gx, gy
+
+
+@_jit
+def _all_block(kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntArray,
+               p1: FloatArray, p2: FloatArray, p3: FloatArray, damped: bool,
+               acc: FloatArray) -> None:
+    """One block over every pair: no ownership tests (the loop the compiler keeps tight)."""
+    for s in range(i.size):
+        a = i[s]
+        c = j[s]
+        gx, gy = _pair(kind, x, v, a, c, p1[s], p2[s], p3[s], damped)
+        # the scatter's signs: -1 on i, +1 on j (acc + (-g) is acc - g, bit for bit)
+        acc[2 * a] -= gx
+        acc[2 * a + 1] -= gy
+        acc[2 * c] += gx
+        acc[2 * c + 1] += gy
+
+
+@_jit
+def _listed_block(t: int, kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntArray,
+                  p1: FloatArray, p2: FloatArray, p3: FloatArray, damped: bool,
+                  starts: IntArray, offsets: IntArray, listed: IntArray,
+                  acc: FloatArray) -> None:
+    q0, q1 = starts[t], starts[t + 1]
+    for e in range(offsets[t], offsets[t + 1]):
+        s = listed[e]
+        a = i[s]
+        c = j[s]
+        gx, gy = _pair(kind, x, v, a, c, p1[s], p2[s], p3[s], damped)
+        if q0 <= a < q1:
+            acc[2 * a] -= gx
+            acc[2 * a + 1] -= gy
+        if q0 <= c < q1:
+            acc[2 * c] += gx
+            acc[2 * c + 1] += gy
+
+
+@_jit
+def _pairs_block(t: int, kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntArray,
+                 p1: FloatArray, p2: FloatArray, p3: FloatArray, damped: bool,
+                 starts: IntArray, offsets: IntArray, listed: IntArray,
+                 acc: FloatArray) -> None:
+    """Block t: acc over its particles = 0.0 + its pairs' terms in pair order."""
+    for q in range(2 * starts[t], 2 * starts[t + 1]):
+        acc[q] = 0.0
+    # kind and damped are tested here, once, so that each loop is compiled for one case
+    if listed.size == 0:
+        if kind == GRAVITY:
+            _all_block(GRAVITY, x, v, i, j, p1, p2, p3, False, acc)
+        elif damped:
+            _all_block(SPRING, x, v, i, j, p1, p2, p3, True, acc)
+        else:
+            _all_block(SPRING, x, v, i, j, p1, p2, p3, False, acc)
+    elif kind == GRAVITY:
+        _listed_block(t, GRAVITY, x, v, i, j, p1, p2, p3, False, starts, offsets, listed, acc)
+    elif damped:
+        _listed_block(t, SPRING, x, v, i, j, p1, p2, p3, True, starts, offsets, listed, acc)
+    else:
+        _listed_block(t, SPRING, x, v, i, j, p1, p2, p3, False, starts, offsets, listed, acc)
+
+
+@_jit
+def _pairs_serial(kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntArray,
+                  p1: FloatArray, p2: FloatArray, p3: FloatArray, damped: bool,
+                  starts: IntArray, offsets: IntArray, listed: IntArray, grad: FloatArray) -> None:
+    acc = np.empty_like(grad)
+    for t in range(starts.size - 1):
+        _pairs_block(t, kind, x, v, i, j, p1, p2, p3, damped, starts, offsets, listed, acc)
+    for q in range(grad.size):
+        grad[q] = grad[q] + acc[q]
+
+
+@_pjit
+def _pairs_parallel(kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntArray,
+                    p1: FloatArray, p2: FloatArray, p3: FloatArray, damped: bool,
+                    starts: IntArray, offsets: IntArray, listed: IntArray, grad: FloatArray) -> None:
+    acc = np.empty_like(grad)
+    for t in prange(starts.size - 1):
+        _pairs_block(t, kind, x, v, i, j, p1, p2, p3, damped, starts, offsets, listed, acc)
+        for q in range(2 * starts[t], 2 * starts[t + 1]):
+            grad[q] = grad[q] + acc[q]
+
+
+def pairs_add(kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntArray,
+              p1: FloatArray, p2: FloatArray, p3: FloatArray, damped: bool, blocks: Blocks,
+              grad: FloatArray) -> None:
+    """``grad += scatter(g)`` for the pairs' gradients g (``pairs.spring_gradients`` or
+    ``pairs.gravity_gradients`` by ``kind``), particle by particle in pair order."""
+    fn = _pairs_parallel if blocks.count > 1 else _pairs_serial
+    fn(kind, x, v, i, j, p1, p2, p3, bool(damped), blocks.starts, blocks.offsets, blocks.pairs,
+       grad)
+
+
+# ------------------------------------------------------------------ fused symplectic Euler
+@_jit
+def _fused_block(t: int, x: FloatArray, v: FloatArray, m: FloatArray, fixed: NDArray[np.bool_],
+                 i: IntArray, j: IntArray, k: FloatArray, l0: FloatArray, b: FloatArray,
+                 damped: bool, ops_kind: IntArray, ops_x: FloatArray, ops_y: FloatArray,
+                 dt: float, starts: IntArray, offsets: IntArray, listed: IntArray,
+                 acc: FloatArray, x_new: FloatArray, v_new: FloatArray) -> None:
+    _pairs_block(t, SPRING, x, v, i, j, k, l0, b, damped, starts, offsets, listed, acc)
+    for p in range(starts[t], starts[t + 1]):
+        for c in range(2):
+            q = 2 * p + c
+            g = 0.0 + acc[q]  # grad = zeros, then += the springs' scatter (acc may be v_new)
+            for o in range(ops_kind.size):
+                kind = ops_kind[o]
+                f = ops_x[o] if c == 0 else ops_y[o]
+                if kind == MASS_FIELD:
+                    g = g - m[q] * f
+                elif kind == UNIT_FIELD:
+                    g = g - 1.0 * f
+                else:
+                    g = g + f * v[q]
+            F = 0.0 if fixed[p] else -g
+            vq = v[q] + dt * (F / m[q])
+            v_new[q] = vq
+            x_new[q] = x[q] + dt * vq
+
+
+@_jit
+def _fused_serial(x: FloatArray, v: FloatArray, m: FloatArray, fixed: NDArray[np.bool_],
+                  i: IntArray, j: IntArray, k: FloatArray, l0: FloatArray, b: FloatArray,
+                  damped: bool, ops_kind: IntArray, ops_x: FloatArray, ops_y: FloatArray,
+                  dt: float, starts: IntArray, offsets: IntArray, listed: IntArray,
+                  acc: FloatArray, x_new: FloatArray, v_new: FloatArray) -> None:
+    for t in range(starts.size - 1):
+        _fused_block(t, x, v, m, fixed, i, j, k, l0, b, damped, ops_kind, ops_x, ops_y, dt,
+                     starts, offsets, listed, acc, x_new, v_new)
+
+
+@_pjit
+def _fused_parallel(x: FloatArray, v: FloatArray, m: FloatArray, fixed: NDArray[np.bool_],
+                    i: IntArray, j: IntArray, k: FloatArray, l0: FloatArray, b: FloatArray,
+                    damped: bool, ops_kind: IntArray, ops_x: FloatArray, ops_y: FloatArray,
+                    dt: float, starts: IntArray, offsets: IntArray, listed: IntArray,
+                    acc: FloatArray, x_new: FloatArray, v_new: FloatArray) -> None:
+    for t in prange(starts.size - 1):
+        _fused_block(t, x, v, m, fixed, i, j, k, l0, b, damped, ops_kind, ops_x, ops_y, dt,
+                     starts, offsets, listed, acc, x_new, v_new)
+
+
+def symplectic_fused(x: FloatArray, v: FloatArray, m: FloatArray, fixed: NDArray[np.bool_],
+                     i: IntArray, j: IntArray, k: FloatArray, l0: FloatArray, b: FloatArray,
+                     damped: bool, ops_kind: IntArray, ops_x: FloatArray, ops_y: FloatArray,
+                     dt: float, blocks: Blocks) -> tuple[FloatArray, FloatArray]:
+    """One symplectic Euler step of springs (i, j, k, l0, b) and per-particle terms ``ops``
+    (MASS_FIELD, UNIT_FIELD, DRAG, in the forces' order), in one pass over the particles:
+    F = -grad with fixed particles' rows zeroed, v' = v + dt F / m, x' = x + dt v'."""
+    x_new = np.empty_like(x)
+    v_new = np.empty_like(v)
+    fn = _fused_parallel if blocks.count > 1 else _fused_serial
+    # v_new holds the springs' sums until the block's particles are integrated (each entry
+    # is read just before it is overwritten with the new velocity): no buffer of its own
+    fn(x, v, m, fixed, i, j, k, l0, b, bool(damped), ops_kind, ops_x, ops_y, float(dt),
+       blocks.starts, blocks.offsets, blocks.pairs, v_new, x_new, v_new)
+    return x_new, v_new
+
+
+# ------------------------------------------------------------------ all-pairs gravitation
+@_jit
+def _allpairs_block(t: int, X: FloatArray, Y: FloatArray, M: FloatArray, G: float,
+                    cols: IntArray, ax: FloatArray, ay: FloatArray, rx: FloatArray,
+                    ry: FloatArray) -> None:
+    """Columns [cols[t], cols[t+1]) of the all-pairs gravitation in np.triu_indices order.
+
+    ``X``, ``Y``, ``M`` (N,): positions and masses, one array each (the row loop then
+    runs over contiguous arrays, in vector registers). Particle p's terms, in pair
+    order: +g(r, p) for the rows r < p, then -g(p, c) for the columns c > p. Rows are
+    walked in order; a pair inside the block is computed once and used for both of its
+    ends (the pair symmetry); a pair from the block's own rows to a later block's columns
+    is computed here too, for its row's sum.
+    """
+    n = M.size
+    c0, c1 = cols[t], cols[t + 1]
+    for c in range(c0, c1):
+        ax[c] = 0.0
+        ay[c] = 0.0
+    for r in range(c1):
+        xr = X[r]
+        yr = Y[r]
+        Gm = G * M[r]
+        lo = c0 if r < c0 else r + 1
+        hi = c1 if r < c0 else n
+        # the row's gradients: nothing carried from column to column
+        for c in range(lo, hi):
+            dx = X[c] - xr
+            dy = Y[c] - yr
+            l = np.sqrt(dx * dx + dy * dy)
+            s = (Gm * M[c]) / (l * l)
+            rx[c] = s * (dx / l)
+            ry[c] = s * (dy / l)
+        for c in range(lo, min(hi, c1)):
+            ax[c] += rx[c]
+            ay[c] += ry[c]
+        if r >= c0:
+            sx = ax[r]
+            sy = ay[r]
+            for c in range(lo, hi):
+                sx -= rx[c]
+                sy -= ry[c]
+            ax[r] = sx
+            ay[r] = sy
+
+
+@_jit
+def _allpairs_serial(x: FloatArray, m: FloatArray, G: float, cols: IntArray,
+                     grad: FloatArray) -> None:
+    X = x[0::2].copy()
+    Y = x[1::2].copy()
+    M = m[0::2].copy()
+    n = M.size
+    ax = np.empty(n)
+    ay = np.empty(n)
+    rx = np.empty(n)
+    ry = np.empty(n)
+    for t in range(cols.size - 1):
+        _allpairs_block(t, X, Y, M, G, cols, ax, ay, rx, ry)
+    for p in range(n):
+        grad[2 * p] = grad[2 * p] + ax[p]
+        grad[2 * p + 1] = grad[2 * p + 1] + ay[p]
+
+
+@_jit
+def _allpairs_split(x: FloatArray, m: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    return x[0::2].copy(), x[1::2].copy(), m[0::2].copy()
+
+
+@_jit
+def _allpairs_one(t: int, X: FloatArray, Y: FloatArray, M: FloatArray, G: float,
+                  cols: IntArray, ax: FloatArray, ay: FloatArray, grad: FloatArray) -> None:
+    """Block t of the all-pairs gravitation, added into grad (its own particles only)."""
+    n = M.size
+    rx = np.empty(n)
+    ry = np.empty(n)
+    _allpairs_block(t, X, Y, M, G, cols, ax, ay, rx, ry)
+    for p in range(cols[t], cols[t + 1]):
+        grad[2 * p] = grad[2 * p] + ax[p]
+        grad[2 * p + 1] = grad[2 * p + 1] + ay[p]
+
+
+def allpairs_columns(n: int, parts: int) -> IntArray:
+    """Column boundaries (parts+1,) giving the blocks of ``_allpairs_block`` equal work:
+    block [a, b) computes a (b - a) pairs for the earlier rows and its own rows' pairs."""
+    if parts <= 1 or n < 64:
+        return np.array([0, n], np.int64)
+
+    def work(a: int, b: int) -> float:
+        own = (b - a) * (2 * n - a - b - 1) / 2  # sum over r in [a, b) of (n - 1 - r)
+        return a * (b - a) + own
+
+    total_lo, total_hi = 0.0, float(n) * n
+    cols: list[int] = []
+    for _ in range(60):  # bisect the per-block work so that the blocks end at n
+        target = 0.5 * (total_lo + total_hi)
+        cols = [0]
+        while cols[-1] < n and len(cols) <= parts:
+            a, b = cols[-1], cols[-1] + 1
+            while b < n and work(a, b + 1) <= target:
+                b += 1
+            cols.append(b)
+        if cols[-1] < n:
+            total_lo = target
+        else:
+            total_hi = target
+    if cols[-1] < n:
+        cols.append(n)
+    return np.array(cols, np.int64)
+
+
+def allpairs_gravity_add(x: FloatArray, m: FloatArray, G: float, cols: IntArray,
+                         grad: FloatArray) -> None:
+    """``grad +=`` the gravitation of every pair (i < j) in ``np.triu_indices`` order, one
+    constant G, ``m`` (2N,): the bits of the pair list's scatter (``pairs_add`` with
+    Gmm = G m_i m_j), with each pair computed once inside a block."""
+    if cols.size <= 2:
+        _allpairs_serial(x, m, float(G), cols, grad)
+        return
+    X, Y, M = _allpairs_split(x, m)
+    ax = np.empty(M.size)
+    ay = np.empty(M.size)
+    # the blocks run in threads of their own: the kernels release the GIL (nogil)
+    list(_pool().map(lambda t: _allpairs_one(t, X, Y, M, float(G), cols, ax, ay, grad),
+                     range(cols.size - 1)))
+
+
+# ------------------------------------------------------------------ warm-up
+def warm(parallel: bool = True) -> None:
+    """Compile or load every kernel (serial, and with ``parallel`` the two-thread ones, which
+    starts numba's threads)."""
+    x = np.array([0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0])
+    v = np.zeros(8)
+    m = np.ones(8)
+    fixed = np.zeros(4, np.bool_)
+    i = np.array([0, 1, 2], np.int64)
+    j = np.array([1, 2, 3], np.int64)
+    p = np.ones(3)
+    one = Blocks(np.array([0, 4], np.int64), np.array([0, 3], np.int64), np.zeros(0, np.int64))
+    two = Blocks(np.array([0, 2, 4], np.int64), np.array([0, 2, 4], np.int64),
+                 np.array([0, 1, 1, 2], np.int64))
+    ops = (np.array([MASS_FIELD, UNIT_FIELD, DRAG], np.int64), np.ones(3), np.ones(3))
+    for blocks in (one, two) if parallel else (one,):
+        for kind in (SPRING, GRAVITY):
+            pairs_add(kind, x, v, i, j, p, p, p, True, blocks, np.zeros(8))
+        symplectic_fused(x, v, m, fixed, i, j, p, p, p, True, *ops, 1e-3, blocks)
+    cols = [np.array([0, 4], np.int64)] + ([np.array([0, 2, 4], np.int64)] if parallel else [])
+    for c in cols:
+        allpairs_gravity_add(x, m, 1.0, c, np.zeros(8))

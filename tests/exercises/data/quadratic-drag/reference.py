@@ -1,0 +1,13 @@
+import numpy as np
+
+import fosssim
+from fosssim import Param
+
+
+@fosssim.register_force
+class QuadraticDrag(fosssim.InstanceForce):
+    xml_name = "quadraticdrag"
+    params = (Param("c", rule="nonnegative"),)
+
+    def gradient(self, x, v, p):
+        return p["c"] * np.linalg.norm(v, axis=1)[:, None] * v

@@ -1,0 +1,200 @@
+/**
+ * The camera: what the view does by itself so that the motion stays in sight.
+ *
+ * - "run" (the default): the view shows the scene's own viewport when it has
+ *   one, and everything the run has shown so far: every particle of every
+ *   frame received (with its radius) and the points the halfplanes go
+ *   through. It only grows, as the run does, with some headroom so that it
+ *   does not change at every frame; "fit view" goes back to it.
+ * - "follow": the view pans (and zooms out when needed) smoothly to keep the
+ *   particles of the shown frame in sight.
+ * A pan or zoom by the user stops both until "fit view" (or a new mode) is
+ * asked for.
+ *
+ * The bounding box of the run is kept incrementally: each frame is read once,
+ * when it arrives (a min/max over its 2N floats).
+ */
+
+import type { Viewport } from "../protocol";
+import {
+  boundsOfView, emptyBounds, extendByDiscs, extendByPoint, isEmpty, shows, union, viewOfBounds,
+  type Bounds, type View, type ViewState,
+} from "./view";
+
+export type CameraMode = "run" | "follow";
+
+/** What the camera reads of the frame store. */
+export interface FrameSource {
+  readonly count: number;
+  /** Frames dropped from the front (the store's memory budget). */
+  readonly dropped: number;
+  positions(k: number): Float32Array;
+}
+
+/** Margin around the run's box (fraction of its size, each side) when it is first fitted. */
+const FIT_MARGIN = 0.1;
+/** Headroom given when the run outgrows the view: the view need not grow again at once. */
+const GROW_MARGIN = 0.25;
+/** Margin around the particles in follow mode. */
+const FOLLOW_MARGIN = 0.3;
+/** Time constant of the smooth moves (ms). */
+const EASE_MS = 180;
+/** Above this many floats read per animation frame, arriving frames are sampled, not all read. */
+const READ_BUDGET = 4_000_000;
+
+export class Camera {
+  mode: CameraMode = "run";
+  /** True after the user moved the view: the camera leaves it alone. */
+  manual = false;
+  /** The box of every frame taken in so far (and the halfplanes' points). */
+  private run = emptyBounds();
+  /** Frames taken in: the store's dropped + count when last read. */
+  private seen = 0;
+  /** The scene's viewport, the least the run mode shows. */
+  private base: ViewState | null = null;
+  private halfplanePoints: [number, number][] = [];
+  private userMoves = 0;
+  /** Where the view is going (smooth moves), or null when it is there. */
+  private target: ViewState | null = null;
+  /** The view's half-size when follow mode started: it zooms out, never in, from there. */
+  private followHalf = 0;
+  private fresh = true;
+
+  constructor(private readonly view: View) {
+    this.userMoves = view.userMoves;
+  }
+
+  /**
+   * A new scene: forget the run; the view starts at `viewport` when the scene
+   * has one, or (`keepView`, after an edit) where it is, else at the fit of the
+   * first frame (or of the draft).
+   */
+  restart(viewport: Viewport | null, halfplanes: { px: number; py: number }[], keepView: boolean): void {
+    this.run = emptyBounds();
+    this.seen = 0;
+    this.target = null;
+    this.halfplanePoints = halfplanes.map((h) => [h.px, h.py]);
+    if (keepView && !this.fresh) {
+      this.base = { cx: this.view.cx, cy: this.view.cy, half: this.view.half };
+    } else {
+      this.base = viewport ? { cx: viewport.cx, cy: viewport.cy, half: viewport.size > 0 ? viewport.size : 1 } : null;
+      this.manual = false;
+      this.fresh = true;
+    }
+    this.userMoves = this.view.userMoves;
+  }
+
+  /** Back to the whole run ("fit view"), at once. */
+  fit(shown: Float32Array, radii: Float32Array): void {
+    this.manual = false;
+    this.mode = "run";
+    this.userMoves = this.view.userMoves;
+    this.view.set(this.runView(this.boxNow(shown, radii), FIT_MARGIN));
+    this.target = null;
+  }
+
+  setMode(mode: CameraMode): void {
+    this.mode = mode;
+    this.manual = false;
+    this.userMoves = this.view.userMoves;
+    this.followHalf = this.view.half;
+    this.target = null;
+  }
+
+  /** The box of what the run has shown so far (empty before any frame). */
+  get runBounds(): Bounds {
+    return { ...this.run };
+  }
+
+  /**
+   * Take in the frames that arrived since the last call (cheap: each frame is
+   * read once). A store that restarted (reset, a new run) restarts the box.
+   */
+  absorb(store: FrameSource, radii: ArrayLike<number>): void {
+    const total = store.dropped + store.count;
+    if (total < this.seen) {
+      this.run = emptyBounds();
+      this.seen = 0;
+    }
+    if (total === this.seen || store.count === 0) return;
+    const first = Math.max(0, this.seen - store.dropped);
+    const count = store.count - first;
+    const floats = count * store.positions(store.count - 1).length;
+    // Very large scenes: read a sample of the new frames, always the newest.
+    const stride = floats > READ_BUDGET ? Math.ceil(floats / READ_BUDGET) : 1;
+    for (let k = store.count - 1; k >= first; k -= stride) extendByDiscs(this.run, store.positions(k), radii);
+    if (first < store.count) extendByDiscs(this.run, store.positions(first), radii);
+    for (const [x, y] of this.halfplanePoints) extendByPoint(this.run, x, y);
+    this.seen = total;
+  }
+
+  /**
+   * Once per animation frame, after `absorb`: move the view as the mode says.
+   * `shown` (2N) are the positions drawn now with their `radii`; `dtMs` the
+   * time since the last frame. A user's pan or zoom since the last call makes
+   * the camera stop.
+   */
+  tick(shown: Float32Array, radii: Float32Array, dtMs: number): void {
+    if (this.view.userMoves !== this.userMoves) {
+      this.userMoves = this.view.userMoves;
+      this.manual = true;
+      this.target = null;
+    }
+    if (this.manual) return;
+    const aspect = this.view.width / this.view.height;
+    const frame = extendByDiscs(emptyBounds(), shown, radii);
+    if (this.fresh) {
+      // The first view of a scene: no easing.
+      this.fresh = false;
+      this.view.set(this.runView(this.boxNow(shown, radii), FIT_MARGIN));
+      this.followHalf = this.view.half;
+      return;
+    }
+    const now = this.state();
+    if (this.mode === "run") {
+      const box = this.boxNow(shown, radii);
+      if (!shows(now, aspect, box)) this.target = this.runView(box, GROW_MARGIN);
+    } else if (!isEmpty(frame)) {
+      const fitted = viewOfBounds(frame, aspect, FOLLOW_MARGIN);
+      this.target = { cx: fitted.cx, cy: fitted.cy, half: Math.max(fitted.half, this.followHalf) };
+    }
+    if (!this.target) return;
+    const k = 1 - Math.exp(-Math.max(0, dtMs) / EASE_MS);
+    const next = {
+      cx: now.cx + (this.target.cx - now.cx) * k,
+      cy: now.cy + (this.target.cy - now.cy) * k,
+      half: now.half + (this.target.half - now.half) * k,
+    };
+    // Easing never lets the shown particles leave the picture: then it jumps.
+    const arrived = Math.abs(next.half - this.target.half) < 1e-4 * this.target.half &&
+      Math.hypot(next.cx - this.target.cx, next.cy - this.target.cy) < 1e-4 * this.target.half;
+    if (arrived || !shows(next, aspect, frame)) {
+      this.view.set(this.target);
+      this.target = null;
+    } else {
+      this.view.set(next);
+    }
+  }
+
+  private state(): ViewState {
+    return { cx: this.view.cx, cy: this.view.cy, half: this.view.half };
+  }
+
+  /** The run's box, or the shown positions' before any frame is taken in. */
+  private boxNow(shown: Float32Array, radii: Float32Array): Bounds {
+    if (!isEmpty(this.run)) return this.run;
+    const b = extendByDiscs(emptyBounds(), shown, radii);
+    for (const [x, y] of this.halfplanePoints) extendByPoint(b, x, y);
+    return b;
+  }
+
+  /** The run mode's view of `box`: the scene's viewport while the box fits in it, else both with `margin`. */
+  private runView(box: Bounds, margin: number): ViewState {
+    const aspect = this.view.width / this.view.height;
+    if (this.base) {
+      if (shows(this.base, aspect, box)) return { ...this.base };
+      return viewOfBounds(union(boundsOfView(this.base, aspect), box), aspect, margin);
+    }
+    return viewOfBounds(box, aspect, margin);
+  }
+}
