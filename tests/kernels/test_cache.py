@@ -34,7 +34,11 @@ def test_kernels_load_from_the_cache_in_a_read_only_tree() -> None:
     src = str(Path(fosssim.__file__).resolve().parents[1])
     env = {**os.environ, "PYTHONPATH": src}
     env.pop("NUMBA_CACHE_DIR", None)
-    out = subprocess.run(["bwrap", "--ro-bind", "/", "/", "--tmpfs", "/tmp", "--dev", "/dev",
+    # A fresh /tmp (where the copy must go); a checkout or a Python that lives under /tmp is
+    # mounted back over it, read-only like the rest.
+    back = sorted({q for q in (src, sys.prefix, sys.base_prefix) if q.startswith("/tmp/")})
+    out = subprocess.run(["bwrap", "--ro-bind", "/", "/", "--tmpfs", "/tmp",
+                          *[a for q in back for a in ("--ro-bind", q, q)], "--dev", "/dev",
                           "--proc", "/proc", sys.executable, "-c", PROBE],
                          capture_output=True, text=True, env=env, timeout=120)
     assert out.returncode == 0, out.stderr

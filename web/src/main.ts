@@ -82,6 +82,8 @@ class App {
   readonly exercises: ExercisesPanel;
   /** The run stopped on an error (a NaN, a solver failure): the next valid edit plays again. */
   private stoppedByError = false;
+  /** The problems box holds a notice that a scene's loading must not clear (see showProblems). */
+  private stickyProblems = false;
   /** Whether the connection ever opened (the banner is for a server that went away). */
   private everConnected = false;
   /** The scene the server is simulating (from its `loaded`), and how to draw it. */
@@ -533,7 +535,7 @@ class App {
       return true;
     } catch (err) {
       const why = err instanceof ShareError ? err.message : String(err);
-      this.showProblems([`${why}.`, "Your own work is as you left it."], "This link's scene could not be opened");
+      this.showProblems([`${why}.`, "Your own work is as you left it."], "This link's scene could not be opened", true);
       history.replaceState(null, "", location.pathname + location.search);
       this.offerAutosave();
       return false;
@@ -599,14 +601,21 @@ class App {
 
   // --- problems -----------------------------------------------------------------------
 
-  showProblems(lines: string[], title = "Problem"): void {
+  /**
+   * Show problems in the box under the top bar. A `sticky` notice (a link that could not be
+   * opened) stays until the user dismisses it or other problems replace it: the scene loaded
+   * right after it would otherwise clear it before it is read.
+   */
+  showProblems(lines: string[], title = "Problem", sticky = false): void {
     const box = $("#problems");
     box.hidden = false;
-    box.replaceChildren(h("strong", {}, title), h("ul", {}, ...lines.map((l) => h("li", {}, l))), h("button", { class: "icon", "aria-label": "dismiss", onclick: () => (box.hidden = true) }, "×"));
+    this.stickyProblems = sticky;
+    box.replaceChildren(h("strong", {}, title), h("ul", {}, ...lines.map((l) => h("li", {}, l))), h("button", { class: "icon", "aria-label": "dismiss", onclick: () => { box.hidden = true; this.stickyProblems = false; } }, "×"));
   }
 
+  /** Hide the problems of the previous scene (a sticky notice stays). */
   clearProblems(): void {
-    $("#problems").hidden = true;
+    if (!this.stickyProblems) $("#problems").hidden = true;
   }
 
   // --- menus, files, export -----------------------------------------------------------

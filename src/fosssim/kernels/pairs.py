@@ -13,34 +13,47 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["geometry", "spring_gradients", "gravity_gradients"]
+__all__ = ["geometry", "differences", "spring_gradients", "gravity_gradients"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 
-def geometry(x: FloatArray, i: IntArray, j: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """``d = x_j - x_i`` (K, 2), ``l = |d|`` (K,), ``n = d / l`` (K, 2)."""
+def differences(x: FloatArray, i: IntArray, j: IntArray) -> tuple[FloatArray, FloatArray]:
+    """``d = x_j - x_i`` (K, 2) and ``l2 = |d|^2`` (K,)."""
     X = x.reshape(-1, 2)
     d = np.take(X, j, axis=0)  # np.take gathers rows several times faster than X[j]
     d -= np.take(X, i, axis=0)
-    l = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
+    return d, d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]
+
+
+def geometry(x: FloatArray, i: IntArray, j: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``d = x_j - x_i`` (K, 2), ``l = |d|`` (K,), ``n = d / l`` (K, 2)."""
+    d, l2 = differences(x, i, j)
+    l = np.sqrt(l2)
     return d, l, d / l[:, None]
 
 
 def spring_gradients(x: FloatArray, v: FloatArray, i: IntArray, j: IntArray, k: FloatArray,
                      l0: FloatArray, b: FloatArray, damped: bool) -> FloatArray:
-    """Springs U = k/2 (l - l0)^2 with damping b n (n . dv): ``k (l - l0) n + b (n . dv) n``."""
-    _, l, n = geometry(x, i, j)
-    g = (k * (l - l0))[:, None] * n
+    """Springs U = k/2 (l - l0)^2 with damping b n (n . dv): ``k (l - l0) n + b (n . dv) n``.
+
+    Written with one division a spring, as ``(k (l - l0) / l) d + (b (d . dv) / l^2) d``
+    (n = d / l never formed): the divider bounds the compiled loop, and the twin in
+    ``pairs_numba`` computes these same expressions in this order.
+    """
+    d, l2 = differences(x, i, j)
+    l = np.sqrt(l2)
+    g = (k * (l - l0) / l)[:, None] * d
     if damped:
         V = v.reshape(-1, 2)
         dv = V[j] - V[i]
-        g += (b * (n[:, 0] * dv[:, 0] + n[:, 1] * dv[:, 1]))[:, None] * n
+        g += (b * (d[:, 0] * dv[:, 0] + d[:, 1] * dv[:, 1]) / l2)[:, None] * d
     return g
 
 
 def gravity_gradients(x: FloatArray, i: IntArray, j: IntArray, Gmm: FloatArray) -> FloatArray:
-    """Gravitation U = -G m_i m_j / l (``Gmm`` = G m_i m_j): ``(Gmm / l^2) n``."""
-    _, l, n = geometry(x, i, j)
-    return (Gmm / (l * l))[:, None] * n
+    """Gravitation U = -G m_i m_j / l (``Gmm`` = G m_i m_j): ``(Gmm / l^2) n``, computed as
+    ``(Gmm / (l^2 l)) d`` (one square root and one division a pair)."""
+    d, l2 = differences(x, i, j)
+    return (Gmm / (l2 * np.sqrt(l2)))[:, None] * d

@@ -60,21 +60,21 @@ def _pair(kind: int, x: FloatArray, v: FloatArray, a: int, c: int, p1: float, p2
     """+grad U on particle c of pair (a, c) (minus it on a), as ``pairs`` computes it."""
     dx = x[2 * c] - x[2 * a]
     dy = x[2 * c + 1] - x[2 * a + 1]
-    l = np.sqrt(dx * dx + dy * dy)
-    nx = dx / l
-    ny = dy / l
+    l2 = dx * dx + dy * dy
+    # one division a pair (n = d / l is never formed), as ``pairs`` writes it
     if kind == GRAVITY:
-        s = p1 / (l * l)
-        return s * nx, s * ny
-    s = p1 * (l - p2)
-    gx = s * nx
-    gy = s * ny
+        s = p1 / (l2 * np.sqrt(l2))
+        return s * dx, s * dy
+    l = np.sqrt(l2)
+    s = p1 * (l - p2) / l
+    gx = s * dx
+    gy = s * dy
     if damped:
         dvx = v[2 * c] - v[2 * a]
         dvy = v[2 * c + 1] - v[2 * a + 1]
-        t = p3 * (nx * dvx + ny * dvy)
-        gx = gx + t * nx
-        gy = gy + t * ny
+        t = p3 * (dx * dvx + dy * dvy) / l2
+        gx = gx + t * dx
+        gy = gy + t * dy
     return gx, gy
 
 
@@ -86,6 +86,8 @@ def _all_block(kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntArray
     for s in range(i.size):
         a = i[s]
         c = j[s]
+        if a < 0 or c < 0:  # never (the indices are checked on loading): this tells the
+            continue        # compiler so, and it drops numba's negative-index fix-ups
         gx, gy = _pair(kind, x, v, a, c, p1[s], p2[s], p3[s], damped)
         # the scatter's signs: -1 on i, +1 on j (acc + (-g) is acc - g, bit for bit)
         acc[2 * a] -= gx
@@ -104,6 +106,8 @@ def _listed_block(t: int, kind: int, x: FloatArray, v: FloatArray, i: IntArray, 
         s = listed[e]
         a = i[s]
         c = j[s]
+        if a < 0 or c < 0:  # never: as in ``_all_block``
+            continue
         gx, gy = _pair(kind, x, v, a, c, p1[s], p2[s], p3[s], damped)
         if q0 <= a < q1:
             acc[2 * a] -= gx
@@ -171,40 +175,75 @@ def pairs_add(kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntArray,
 
 # ------------------------------------------------------------------ fused symplectic Euler
 @_jit
+def _integrate_block(t: int, x: FloatArray, v: FloatArray, m: FloatArray,
+                     fixed: NDArray[np.bool_], ops_kind: IntArray, ops_x: FloatArray,
+                     ops_y: FloatArray, dt: float, starts: IntArray, acc: FloatArray,
+                     x_new: FloatArray, v_new: FloatArray) -> None:
+    """Block t's particles: grad = 0.0 + acc + the ``ops`` terms in order, F = -grad (0.0 on
+    fixed particles), v' = v + dt F / m, x' = x + dt v'."""
+    nops = ops_kind.size
+    p0, p1 = starts[t], starts[t + 1]
+    # the block's rows as views indexed from 0: the compiler then knows no index is
+    # negative and drops numba's negative-index fix-up from every access (a third faster)
+    X = x[2 * p0:2 * p1]
+    V = v[2 * p0:2 * p1]
+    Ms = m[2 * p0:2 * p1]
+    Fx = fixed[p0:p1]
+    A = acc[2 * p0:2 * p1]
+    Xn = x_new[2 * p0:2 * p1]
+    Vn = v_new[2 * p0:2 * p1]
+    for p in range(p1 - p0):
+        # both components at once, written out (a loop over them costs a quarter of the step)
+        qx = 2 * p
+        qy = qx + 1
+        mx = Ms[qx]
+        my = Ms[qy]
+        vx = V[qx]
+        vy = V[qy]
+        gx = 0.0 + A[qx]  # grad = zeros, then += the springs' scatter (acc may be v_new)
+        gy = 0.0 + A[qy]
+        for o in range(nops):
+            kind = ops_kind[o]
+            if kind == MASS_FIELD:
+                gx = gx - mx * ops_x[o]
+                gy = gy - my * ops_y[o]
+            elif kind == UNIT_FIELD:
+                gx = gx - 1.0 * ops_x[o]
+                gy = gy - 1.0 * ops_y[o]
+            else:
+                gx = gx + ops_x[o] * vx
+                gy = gy + ops_y[o] * vy
+        if Fx[p]:
+            gx = -0.0  # F = -grad = 0.0 (the fixed row zeroed)
+            gy = -0.0
+        vx = vx + dt * (-gx / mx)
+        vy = vy + dt * (-gy / my)
+        Vn[qx] = vx
+        Vn[qy] = vy
+        Xn[qx] = X[qx] + dt * vx
+        Xn[qy] = X[qy] + dt * vy
+
+
+@_jit
 def _fused_block(t: int, x: FloatArray, v: FloatArray, m: FloatArray, fixed: NDArray[np.bool_],
                  i: IntArray, j: IntArray, k: FloatArray, l0: FloatArray, b: FloatArray,
                  damped: bool, ops_kind: IntArray, ops_x: FloatArray, ops_y: FloatArray,
                  dt: float, starts: IntArray, offsets: IntArray, listed: IntArray,
                  acc: FloatArray, x_new: FloatArray, v_new: FloatArray) -> None:
     _pairs_block(t, SPRING, x, v, i, j, k, l0, b, damped, starts, offsets, listed, acc)
-    for p in range(starts[t], starts[t + 1]):
-        for c in range(2):
-            q = 2 * p + c
-            g = 0.0 + acc[q]  # grad = zeros, then += the springs' scatter (acc may be v_new)
-            for o in range(ops_kind.size):
-                kind = ops_kind[o]
-                f = ops_x[o] if c == 0 else ops_y[o]
-                if kind == MASS_FIELD:
-                    g = g - m[q] * f
-                elif kind == UNIT_FIELD:
-                    g = g - 1.0 * f
-                else:
-                    g = g + f * v[q]
-            F = 0.0 if fixed[p] else -g
-            vq = v[q] + dt * (F / m[q])
-            v_new[q] = vq
-            x_new[q] = x[q] + dt * vq
+    _integrate_block(t, x, v, m, fixed, ops_kind, ops_x, ops_y, dt, starts, acc, x_new, v_new)
 
 
 @_jit
-def _fused_serial(x: FloatArray, v: FloatArray, m: FloatArray, fixed: NDArray[np.bool_],
-                  i: IntArray, j: IntArray, k: FloatArray, l0: FloatArray, b: FloatArray,
-                  damped: bool, ops_kind: IntArray, ops_x: FloatArray, ops_y: FloatArray,
-                  dt: float, starts: IntArray, offsets: IntArray, listed: IntArray,
-                  acc: FloatArray, x_new: FloatArray, v_new: FloatArray) -> None:
-    for t in range(starts.size - 1):
-        _fused_block(t, x, v, m, fixed, i, j, k, l0, b, damped, ops_kind, ops_x, ops_y, dt,
-                     starts, offsets, listed, acc, x_new, v_new)
+def _springs_one_block(x: FloatArray, v: FloatArray, i: IntArray, j: IntArray, k: FloatArray,
+                       l0: FloatArray, b: FloatArray, damped: bool, acc: FloatArray) -> None:
+    """The springs' sums of a single block (every particle): acc = 0.0 + terms in pair order."""
+    for q in range(acc.size):
+        acc[q] = 0.0
+    if damped:
+        _all_block(SPRING, x, v, i, j, k, l0, b, True, acc)
+    else:
+        _all_block(SPRING, x, v, i, j, k, l0, b, False, acc)
 
 
 @_pjit
@@ -223,31 +262,40 @@ def symplectic_fused(x: FloatArray, v: FloatArray, m: FloatArray, fixed: NDArray
                      damped: bool, ops_kind: IntArray, ops_x: FloatArray, ops_y: FloatArray,
                      dt: float, blocks: Blocks) -> tuple[FloatArray, FloatArray]:
     """One symplectic Euler step of springs (i, j, k, l0, b) and per-particle terms ``ops``
-    (MASS_FIELD, UNIT_FIELD, DRAG, in the forces' order), in one pass over the particles:
-    F = -grad with fixed particles' rows zeroed, v' = v + dt F / m, x' = x + dt v'."""
+    (MASS_FIELD, UNIT_FIELD, DRAG, in the forces' order), compiled: the springs' sums,
+    then each particle's step, block by block (several blocks: in parallel, each block's
+    particles stepped right after its sums): F = -grad with fixed particles' rows zeroed,
+    v' = v + dt F / m, x' = x + dt v'."""
     x_new = np.empty_like(x)
     v_new = np.empty_like(v)
-    fn = _fused_parallel if blocks.count > 1 else _fused_serial
+    if blocks.count == 1:
+        # two compiled calls, not one: measured faster than the same loops in one function
+        # (the compiler keeps the spring loop tighter on its own)
+        _springs_one_block(x, v, i, j, k, l0, b, bool(damped), v_new)
+        _integrate_block(0, x, v, m, fixed, ops_kind, ops_x, ops_y, float(dt), blocks.starts,
+                         v_new, x_new, v_new)
+        return x_new, v_new
     # v_new holds the springs' sums until the block's particles are integrated (each entry
     # is read just before it is overwritten with the new velocity): no buffer of its own
-    fn(x, v, m, fixed, i, j, k, l0, b, bool(damped), ops_kind, ops_x, ops_y, float(dt),
-       blocks.starts, blocks.offsets, blocks.pairs, v_new, x_new, v_new)
+    _fused_parallel(x, v, m, fixed, i, j, k, l0, b, bool(damped), ops_kind, ops_x, ops_y,
+                    float(dt), blocks.starts, blocks.offsets, blocks.pairs, v_new, x_new, v_new)
     return x_new, v_new
 
 
 # ------------------------------------------------------------------ all-pairs gravitation
 @_jit
 def _allpairs_block(t: int, X: FloatArray, Y: FloatArray, M: FloatArray, G: float,
-                    cols: IntArray, ax: FloatArray, ay: FloatArray, rx: FloatArray,
-                    ry: FloatArray) -> None:
+                    cols: IntArray, ax: FloatArray, ay: FloatArray) -> None:
     """Columns [cols[t], cols[t+1]) of the all-pairs gravitation in np.triu_indices order.
 
-    ``X``, ``Y``, ``M`` (N,): positions and masses, one array each (the row loop then
-    runs over contiguous arrays, in vector registers). Particle p's terms, in pair
-    order: +g(r, p) for the rows r < p, then -g(p, c) for the columns c > p. Rows are
+    ``X``, ``Y``, ``M`` (N,): positions and masses, one array each. Particle p's terms, in
+    pair order: +g(r, p) for the rows r < p, then -g(p, c) for the columns c > p. Rows are
     walked in order; a pair inside the block is computed once and used for both of its
     ends (the pair symmetry); a pair from the block's own rows to a later block's columns
-    is computed here too, for its row's sum.
+    is computed here too, for its row's sum. Each pair's gradient is added where it is
+    computed: the divider bounds the loop, and the additions run in its shadow (a
+    vectorized row loop, then separate summing loops, was slower: this processor's
+    divider takes no more pairs a cycle in vector registers than in scalar ones).
     """
     n = M.size
     c0, c1 = cols[t], cols[t + 1]
@@ -258,27 +306,37 @@ def _allpairs_block(t: int, X: FloatArray, Y: FloatArray, M: FloatArray, G: floa
         xr = X[r]
         yr = Y[r]
         Gm = G * M[r]
-        lo = c0 if r < c0 else r + 1
-        hi = c1 if r < c0 else n
-        # the row's gradients: nothing carried from column to column
-        for c in range(lo, hi):
+        if r < c0:  # an earlier block's row: its terms on this block's columns only
+            for c in range(c0, c1):
+                dx = X[c] - xr
+                dy = Y[c] - yr
+                l2 = dx * dx + dy * dy
+                s = (Gm * M[c]) / (l2 * np.sqrt(l2))
+                ax[c] += s * dx
+                ay[c] += s * dy
+            continue
+        sx = ax[r]
+        sy = ay[r]
+        for c in range(r + 1, c1):  # both ends in this block
             dx = X[c] - xr
             dy = Y[c] - yr
-            l = np.sqrt(dx * dx + dy * dy)
-            s = (Gm * M[c]) / (l * l)
-            rx[c] = s * (dx / l)
-            ry[c] = s * (dy / l)
-        for c in range(lo, min(hi, c1)):
-            ax[c] += rx[c]
-            ay[c] += ry[c]
-        if r >= c0:
-            sx = ax[r]
-            sy = ay[r]
-            for c in range(lo, hi):
-                sx -= rx[c]
-                sy -= ry[c]
-            ax[r] = sx
-            ay[r] = sy
+            l2 = dx * dx + dy * dy
+            s = (Gm * M[c]) / (l2 * np.sqrt(l2))
+            gx = s * dx
+            gy = s * dy
+            ax[c] += gx
+            ay[c] += gy
+            sx -= gx
+            sy -= gy
+        for c in range(c1, n):  # the far end in a later block: the row's sum only
+            dx = X[c] - xr
+            dy = Y[c] - yr
+            l2 = dx * dx + dy * dy
+            s = (Gm * M[c]) / (l2 * np.sqrt(l2))
+            sx -= s * dx
+            sy -= s * dy
+        ax[r] = sx
+        ay[r] = sy
 
 
 @_jit
@@ -290,10 +348,8 @@ def _allpairs_serial(x: FloatArray, m: FloatArray, G: float, cols: IntArray,
     n = M.size
     ax = np.empty(n)
     ay = np.empty(n)
-    rx = np.empty(n)
-    ry = np.empty(n)
     for t in range(cols.size - 1):
-        _allpairs_block(t, X, Y, M, G, cols, ax, ay, rx, ry)
+        _allpairs_block(t, X, Y, M, G, cols, ax, ay)
     for p in range(n):
         grad[2 * p] = grad[2 * p] + ax[p]
         grad[2 * p + 1] = grad[2 * p + 1] + ay[p]
@@ -308,10 +364,7 @@ def _allpairs_split(x: FloatArray, m: FloatArray) -> tuple[FloatArray, FloatArra
 def _allpairs_one(t: int, X: FloatArray, Y: FloatArray, M: FloatArray, G: float,
                   cols: IntArray, ax: FloatArray, ay: FloatArray, grad: FloatArray) -> None:
     """Block t of the all-pairs gravitation, added into grad (its own particles only)."""
-    n = M.size
-    rx = np.empty(n)
-    ry = np.empty(n)
-    _allpairs_block(t, X, Y, M, G, cols, ax, ay, rx, ry)
+    _allpairs_block(t, X, Y, M, G, cols, ax, ay)
     for p in range(cols[t], cols[t + 1]):
         grad[2 * p] = grad[2 * p] + ax[p]
         grad[2 * p + 1] = grad[2 * p + 1] + ay[p]

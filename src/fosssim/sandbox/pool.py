@@ -501,9 +501,18 @@ class WorkerPool:
         self._fill()
         try:
             w.wait_ready()
-        except WorkerGone:
+        except WorkerGone as exc:
+            # No user code has run in it yet: a worker lost while importing is the machine's
+            # hiccup (a start-up killed under load), so a fresh one gets one more chance.
             self.release(w)
-            raise
+            log.warning("a sandbox worker ended while starting (%s); starting another",
+                        exc.problem.get("message", exc))
+            w = self._start()
+            try:
+                w.wait_ready()
+            except WorkerGone:
+                self.release(w)
+                raise
         return w
 
     def release(self, w: WorkerProcess) -> None:
