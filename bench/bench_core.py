@@ -61,25 +61,31 @@ def baseline_symplectic(x: np.ndarray, v: np.ndarray, m2: np.ndarray, fixed2: np
     return x + DT * v, v
 
 
-def baseline_lie(x: np.ndarray, v: np.ndarray, m2: np.ndarray, fixed2: np.ndarray,
-                 i: np.ndarray, j: np.ndarray, l0: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Linearized implicit Euler with a fresh COO -> CSR assembly and spsolve every step."""
-    n2 = x.size
-    xp = x + dt * v
-    X = xp.reshape(-1, 2)
+def fresh_matrix(x: np.ndarray, m2: np.ndarray, fixed2: np.ndarray, i: np.ndarray,
+                 j: np.ndarray, k: float, l0: np.ndarray, dt: float) -> sp.csr_matrix:
+    """A = M + dt^2 Hx of the springs, assembled afresh (COO -> CSR), fixed rows/cols = I."""
+    X = x.reshape(-1, 2)
     d = X[j] - X[i]
     length = np.linalg.norm(d, axis=1)
     nh = d / length[:, None]
     nn = nh[:, :, None] * nh[:, None, :]
-    B = K * (nn + ((length - l0) / length)[:, None, None] * (np.eye(2) - nn))
+    B = k * (nn + ((length - l0) / length)[:, None, None] * (np.eye(2) - nn))
     dofs = np.stack([2 * i, 2 * i + 1, 2 * j, 2 * j + 1], axis=1)
     blocks = np.block([[B, -B], [-B, B]])
     rows = np.repeat(dofs, 4, axis=1).ravel()
     cols = np.tile(dofs, (1, 4)).ravel()
+    n2 = x.size
     A = sp.coo_matrix((dt * dt * blocks.ravel(), (rows, cols)), shape=(n2, n2)).tocsr()
     A = A + sp.diags(m2)
     keep = sp.diags((~fixed2).astype(float))
-    A = (keep @ A @ keep + sp.diags(fixed2.astype(float))).tocsr()
+    return (keep @ A @ keep + sp.diags(fixed2.astype(float))).tocsr()
+
+
+def baseline_lie(x: np.ndarray, v: np.ndarray, m2: np.ndarray, fixed2: np.ndarray,
+                 i: np.ndarray, j: np.ndarray, l0: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Linearized implicit Euler with a fresh COO -> CSR assembly and spsolve every step."""
+    xp = x + dt * v
+    A = fresh_matrix(xp, m2, fixed2, i, j, K, l0, dt)
     grad = baseline_spring_gradient(xp, i, j, K, l0)
     grad[0::2] -= 0.0
     grad[1::2] -= m2[1::2] * G_ACC

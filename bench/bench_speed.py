@@ -37,6 +37,8 @@ from fosssim.forces import GravitationalForce, SimpleGravity, SpringForce
 from fosssim.integrators import implicit_euler, linearized_implicit_euler, symplectic_euler
 from fosssim.integrators.implicit_euler import TOLERANCE
 from fosssim.kernels.stream import triad_bandwidth
+
+from bench_core import fresh_matrix  # the baseline's fresh assembly, shared with bench_core
 from fosssim.system import System
 
 K, G_ACC, DT = 500.0, -9.81, 1e-3
@@ -127,26 +129,6 @@ def hand_gravity_step(x, v, m, G, dt):  # type: ignore[no-untyped-def]
     for q in range(x.size):
         v[q] += dt * (f[q] / m[q])
         x[q] += dt * v[q]
-
-
-def fresh_matrix(x: np.ndarray, m2: np.ndarray, fixed2: np.ndarray, i: np.ndarray,
-                 j: np.ndarray, k: float, l0: np.ndarray, dt: float) -> sp.csr_matrix:
-    """A = M + dt^2 Hx of the springs, assembled afresh (COO -> CSR), fixed rows/cols = I."""
-    X = x.reshape(-1, 2)
-    d = X[j] - X[i]
-    length = np.linalg.norm(d, axis=1)
-    nh = d / length[:, None]
-    nn = nh[:, :, None] * nh[:, None, :]
-    B = k * (nn + ((length - l0) / length)[:, None, None] * (np.eye(2) - nn))
-    dofs = np.stack([2 * i, 2 * i + 1, 2 * j, 2 * j + 1], axis=1)
-    blocks = np.block([[B, -B], [-B, B]])
-    rows = np.repeat(dofs, 4, axis=1).ravel()
-    cols = np.tile(dofs, (1, 4)).ravel()
-    n2 = x.size
-    A = sp.coo_matrix((dt * dt * blocks.ravel(), (rows, cols)), shape=(n2, n2)).tocsr()
-    A = A + sp.diags(m2)
-    keep = sp.diags((~fixed2).astype(float))
-    return (keep @ A @ keep + sp.diags(fixed2.astype(float))).tocsr()
 
 
 def fresh_gradient(x: np.ndarray, m2: np.ndarray, i: np.ndarray, j: np.ndarray, k: float,
