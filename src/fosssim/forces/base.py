@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from fosssim.kernels.pairs import differences
 from fosssim.scene import Problem, Scene
 from fosssim.sparse import Triplets
 
@@ -270,10 +271,8 @@ def _text(s: object) -> str:
 
 def pair_geometry(x: FloatArray, i: IntArray, j: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     """For particle pairs (i, j): ``d = x_j - x_i`` (K, 2), ``l = |d|`` (K,), ``n = d / l`` (K, 2)."""
-    X = x.reshape(-1, 2)
-    d = np.take(X, j, axis=0)  # np.take gathers rows several times faster than X[j]
-    d -= np.take(X, i, axis=0)
-    l = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
+    d, l2 = differences(x, i, j)
+    l = np.sqrt(l2)
     return d, l, d / l[:, None]
 
 

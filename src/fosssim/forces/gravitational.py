@@ -101,11 +101,5 @@ class GravitationalForce(Force):
 def _is_triu(i: IntArray, j: IntArray, n: int) -> bool:
     """Whether (i, j) are exactly np.triu_indices(n, 1): rows in order, each row's columns
     i+1..n-1 in order."""
-    if i.size == 0 or i[0] != 0 or j[0] != 1:
-        return False
-    row_len = n - 1 - np.arange(n - 1)
-    starts = np.concatenate([[0], np.cumsum(row_len)[:-1]])
-    if not np.array_equal(i[starts], np.arange(n - 1)):
-        return False
     ti, tj = np.triu_indices(n, 1)
     return bool(np.array_equal(i, ti) and np.array_equal(j, tj))

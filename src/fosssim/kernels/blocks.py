@@ -31,7 +31,7 @@ MAX_OVERLAP = 1.25
 @dataclass(frozen=True)
 class Blocks:
     """``starts`` (B+1,) particle boundaries; ``offsets`` (B+1,) and ``pairs`` (P,): each
-    block's pair indices, ascending (``listed`` False: one block over pairs 0..K-1)."""
+    block's pair indices, ascending (empty with one block: it takes pairs 0..K-1)."""
 
     starts: IntArray
     offsets: IntArray
@@ -40,10 +40,6 @@ class Blocks:
     @property
     def count(self) -> int:
         return int(self.starts.size - 1)
-
-    @property
-    def listed(self) -> bool:
-        return self.count > 1
 
 
 def one_block(n: int, k: int) -> Blocks:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["geometry", "differences", "spring_gradients", "gravity_gradients"]
+__all__ = ["differences", "spring_gradients", "gravity_gradients"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -25,13 +25,6 @@ def differences(x: FloatArray, i: IntArray, j: IntArray) -> tuple[FloatArray, Fl
     d = np.take(X, j, axis=0)  # np.take gathers rows several times faster than X[j]
     d -= np.take(X, i, axis=0)
     return d, d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]
-
-
-def geometry(x: FloatArray, i: IntArray, j: IntArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """``d = x_j - x_i`` (K, 2), ``l = |d|`` (K,), ``n = d / l`` (K, 2)."""
-    d, l2 = differences(x, i, j)
-    l = np.sqrt(l2)
-    return d, l, d / l[:, None]
 
 
 def spring_gradients(x: FloatArray, v: FloatArray, i: IntArray, j: IntArray, k: FloatArray,
