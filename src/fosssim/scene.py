@@ -171,6 +171,14 @@ class ParticlePath(_Model):
 MAX_STEPS = 2**63 - 1
 
 
+def steps_for(duration: float, dt: float) -> int:
+    """Steps the original takes for ``duration`` (s) at ``dt`` (s): ceil(duration / dt) in
+    float64; a ratio too large for a float64 counts as ``MAX_STEPS``, more than any run takes,
+    so that limits on runs refuse it. Every kind of simulation counts its steps so."""
+    ratio = duration / dt
+    return int(math.ceil(ratio)) if math.isfinite(ratio) else MAX_STEPS
+
+
 class Scene(_Model):
     """A whole scene, with every default filled in."""
 
@@ -200,8 +208,7 @@ class Scene(_Model):
         A ratio too large for a float64 (1e300 s at dt 1e-10) counts as ``MAX_STEPS``,
         more than any run could take, so that limits on runs refuse it.
         """
-        ratio = self.duration / self.integrator.dt
-        return int(math.ceil(ratio)) if math.isfinite(ratio) else MAX_STEPS
+        return steps_for(self.duration, self.integrator.dt)
 
     @property
     def collision_type(self) -> str:

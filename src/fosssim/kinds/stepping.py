@@ -7,20 +7,14 @@ index from them and runs the loop; the kind says what one step is.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Iterator
 from typing import Any, Generic, TypeVar
+
+from fosssim.scene import steps_for  # the one rule, re-exported for the kinds
 
 __all__ = ["steps_for", "SteppedSimulation"]
 
 S = TypeVar("S")
-
-
-def steps_for(duration: float, dt: float) -> int:
-    """Steps the original takes for ``duration`` (s) at ``dt`` (s): ceil(duration / dt) in
-    float64; a ratio too large for a float64 counts as 2**63 - 1, more than any run takes."""
-    ratio = duration / dt
-    return int(math.ceil(ratio)) if math.isfinite(ratio) else 2**63 - 1
 
 
 class SteppedSimulation(Generic[S]):
