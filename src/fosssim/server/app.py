@@ -246,9 +246,8 @@ def create_app(workspace: str | Path | None = None, static_dir: str | Path | Non
         return await in_pool(list_scenes)
 
     def list_scenes() -> P.ScenesResponse:
-        out = [P.SceneSummary(name=name, title=load_demo(name).description, source="demo",
-                              description=load_demo(name).description)
-               for name in DEMOS]
+        out = [P.SceneSummary(name=name, title=d, source="demo", description=d)
+               for name in DEMOS for d in (load_demo(name).description,)]
         if ws is not None:
             out += [P.SceneSummary(name=n, title=n, source="workspace", description=ws.description(n))
                     for n in ws.names()]

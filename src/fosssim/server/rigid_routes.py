@@ -22,14 +22,13 @@ import anyio
 from fastapi import APIRouter
 from fastapi.responses import JSONResponse, Response
 
-from fosssim.io import save_scene
 from fosssim.io.json import parse_scene_json, scene_from_dict, scene_to_json
 from fosssim.io.xml import parse_scene, scene_to_xml
 from fosssim.kinds.rigid.demos import RIGID_DEMOS, load_rigid_demo
 from fosssim.kinds.rigid.scene import RigidScene
 from fosssim.scene import Problem, SceneError
 from fosssim.server import protocol as P
-from fosssim.server.workspace import Workspace, WorkspaceError
+from fosssim.server.workspace import Workspace
 
 __all__ = ["rigid_routes"]
 
@@ -105,17 +104,13 @@ def rigid_routes(ws: Workspace | None, limiter: anyio.CapacityLimiter) -> APIRou
         elif not name.lower().endswith("." + body.format):
             raise _Refused(400, [Problem("scene", None, None, f"'{name}' does not end in "
                                          f".{body.format}, the format asked for")])
-        path = w.path(name)  # unsafe names are refused before anything else
+        w.path(name)  # unsafe names are refused before anything else
         scene = _read(body.scene, name)
-        w._may_write(name, path, body.overwrite)  # the workspace's rules: 412, 403, 409, 404
-        if body.base_version is not None and path.exists() and w.version(name) != body.base_version:
-            raise WorkspaceError(f"'{name}' has changed on disk since it was opened; it was "
-                                 "kept (save again to replace it)", 409)
-        try:
-            save_scene(scene, path)  # atomic: a temporary file renamed over the old one
-        except OSError as exc:
-            raise _Refused(500, [Problem("scene", None, None,
-                                         f"cannot write '{name}': {exc.strerror or exc}")]) from None
+        try:  # the workspace's rules (412, 403, 409, 404) and its atomic write
+            w.save(name, scene, overwrite=body.overwrite,  # type: ignore[arg-type]
+                   base_version=body.base_version)
+        except SceneError as exc:
+            raise _Refused(500, exc.problems) from None
         return P.SaveResponse(name=name, version=w.version(name))
 
     def parse(body: P.ParseRequest) -> P.RigidParseResponse:
