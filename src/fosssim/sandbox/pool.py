@@ -499,21 +499,20 @@ class WorkerPool:
                 self.release(w)
             w = self._start()
         self._fill()
-        try:
-            w.wait_ready()
-        except WorkerGone as exc:
-            # No user code has run in it yet: a worker lost while importing is the machine's
-            # hiccup (a start-up killed under load), so a fresh one gets one more chance.
-            self.release(w)
-            log.warning("a sandbox worker ended while starting (%s); starting another",
-                        exc.problem.get("message", exc))
-            w = self._start()
+        # No user code has run in it yet: a worker lost while importing is the machine's
+        # hiccup (a start-up killed under load), so a fresh one gets one more chance.
+        for last in (False, True):
             try:
                 w.wait_ready()
-            except WorkerGone:
+                return w
+            except WorkerGone as exc:
                 self.release(w)
-                raise
-        return w
+                if last:
+                    raise
+                log.warning("a sandbox worker ended while starting (%s); starting another",
+                            exc.problem.get("message", exc))
+                w = self._start()
+        raise AssertionError("unreachable")
 
     def release(self, w: WorkerProcess) -> None:
         w.kill()
