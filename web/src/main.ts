@@ -141,7 +141,7 @@ class App {
     this.tools = new CanvasTools(this.overlay, this.editor, {
       view: this.view,
       positions: () => this.shownPositions(),
-      radii: () => (this.editing() ? this.draftDrawing : this.drawing)?.radii ?? new Float32Array(0),
+      radii: () => this.shownRadii(),
       beforeEdit: () => this.rewindForEdit(),
       // The animation loop redraws whenever the view, the frame or a gesture changed;
       // a selection made with the keys changes none of them.

@@ -13,6 +13,7 @@
 
 import { decodeFrame, type Frame } from "../connection";
 import { FrameStore } from "../frames";
+import { frameKind } from "../header";
 import type { RGB } from "../player/drawing";
 import { FRAME_KIND_VARIANT, VARIANT_PREFIX_BYTES, type CompareLoadedMessage, type VariantFailedMessage } from "../protocol";
 
@@ -41,7 +42,7 @@ const BUDGET_BYTES = 384 * 1024 * 1024;
 
 /** Whether a binary message is a variant's frame (else a single run's). */
 export function isVariantFrame(buffer: ArrayBuffer): boolean {
-  return buffer.byteLength >= 4 && new DataView(buffer).getUint32(0, true) === FRAME_KIND_VARIANT;
+  return buffer.byteLength >= 4 && frameKind(new DataView(buffer)) === FRAME_KIND_VARIANT;
 }
 
 /**
@@ -51,7 +52,7 @@ export function isVariantFrame(buffer: ArrayBuffer): boolean {
 export function decodeVariantFrame(buffer: ArrayBuffer, n: number, triangles = 0): { variant: number; frame: Frame } {
   if (buffer.byteLength < VARIANT_PREFIX_BYTES) throw new Error(`variant frame too short: ${buffer.byteLength} bytes`);
   const view = new DataView(buffer);
-  const kind = view.getUint32(0, true);
+  const kind = frameKind(view);
   if (kind !== FRAME_KIND_VARIANT) throw new Error(`not a variant frame: kind ${kind}`);
   // A copy of the run's frame, so that its float32 arrays start aligned.
   return { variant: view.getUint32(4, true), frame: decodeFrame(buffer.slice(VARIANT_PREFIX_BYTES), n, triangles) };
