@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Set up everything the test suite needs on a fresh machine, then run it:
 # the system packages (Node.js/npm to build the web front end, Chromium for the
-# browser tests, bubblewrap and libseccomp for the sandbox of users' code), the Python package with its test extra (which builds the front
-# end), then the front end's unit tests (Vitest) and the Python tests (pytest,
+# browser tests, bubblewrap and libseccomp for the sandbox of users' code, CHOLMOD
+# and OpenBLAS for the implicit integrators' sparse Cholesky), the Python package
+# with its test extra (which builds the front end), then the front end's unit tests
+# (Vitest) and the Python tests (pytest,
 # the browser tests included).
 # Usage: bash scripts/test.sh [pytest arguments]   (with arguments, only pytest runs)
 # PYTHON=path/to/python picks the interpreter to install into (default: python3).
@@ -20,6 +22,11 @@ ldconfig -p 2>/dev/null | grep -q libseccomp.so.2 || missing+=(libseccomp2)
 # CHOLMOD's headers and library, which scikit-sparse (the implicit integrators' sparse
 # Cholesky) builds against.
 [[ -f /usr/include/suitesparse/cholmod.h ]] || missing+=(libsuitesparse-dev)
+# An optimized BLAS for CHOLMOD: its supernodal factorization spends its time in BLAS, and
+# Debian's default reference BLAS makes the implicit integrators' solve about 3x slower. The
+# serial build: threads of its own would busy-wait against the simulator's on shared cores.
+blas="$(ldconfig -p 2>/dev/null | awk '/libblas\.so\.3 /{print $NF; exit}')"
+[[ -n "$blas" && "$(readlink -f "$blas")" == *openblas* ]] || missing+=(libopenblas0-serial)
 if ((${#missing[@]})); then
   if [[ "$(id -u)" -ne 0 ]]; then
     echo "scripts/test.sh: please install these Debian packages first: ${missing[*]}" >&2

@@ -106,6 +106,12 @@ class Triplets:
         self.cols.append(cols)
         self.vals.append(v * self.scale if self.scale != 1.0 else v)
 
+    def add_scaled(self, rows: IntArray, cols: IntArray, vals: FloatArray) -> None:
+        """:meth:`add` for values a kernel has already multiplied by ``scale``."""
+        self.rows.append(rows)
+        self.cols.append(cols)
+        self.vals.append(np.asarray(vals, dtype=np.float64).ravel())
+
     def to_coo(self, n: int) -> sp.coo_matrix:
         """The plain (uncached) sum of all parts, n x n; duplicates summed."""
         if not self.rows:

@@ -74,6 +74,13 @@ class SpringForce(Force):
                                                     self.b, self.damped))
 
     def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
+        if not self.damped and kernels.compiled() is not None:
+            from fosssim.kernels.hessians_numba import spring_hessians
+
+            H.add_scaled(*self.pattern, spring_hessians(np.ascontiguousarray(x, np.float64),
+                                                        self.i, self.j, self.k, self.l0,
+                                                        float(H.scale)))
+            return
         _, l, n = pair_geometry(x, self.i, self.j)
         nn = outer(n, n)
         P = EYE2 - nn  # projection orthogonal to the spring
@@ -88,5 +95,7 @@ class SpringForce(Force):
         H.add(*self.pattern, pair_blocks(B))
 
     def add_hess_v(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
+        if not self.damped:  # b = 0: the blocks would all be zeros
+            return
         _, _, n = pair_geometry(x, self.i, self.j)
         H.add(*self.pattern, pair_blocks(self.b[:, None, None] * outer(n, n)))
