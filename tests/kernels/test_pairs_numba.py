@@ -73,7 +73,7 @@ def test_gravity_pairs_are_the_numpy_scatter_bit_for_bit(parts: int) -> None:
     assert np.array_equal(out, ref)
 
 
-@pytest.mark.parametrize("n", [2, 3, 65, 400])
+@pytest.mark.parametrize("n", [2, 3, 65, 400, 1100])
 @pytest.mark.parametrize("parts", [1, 2, 3, 4])
 def test_all_pairs_gravity_uses_the_symmetry_and_keeps_the_bits(n: int, parts: int) -> None:
     x = rng.uniform(-5, 5, 2 * n)

@@ -283,6 +283,25 @@ def symplectic_fused(x: FloatArray, v: FloatArray, m: FloatArray, fixed: NDArray
 
 
 # ------------------------------------------------------------------ all-pairs gravitation
+TERMS = 256  # pairs a pass of _gravity_terms computes: its two buffers stay in L1
+
+
+@_jit
+def _gravity_terms(X: FloatArray, Y: FloatArray, M: FloatArray, xr: float, yr: float,
+                   Gm: float, a: int, b: int, gx: FloatArray, gy: FloatArray) -> None:
+    """gx[c - a], gy[c - a] = the gradient g(r, c) (its x and y) for c in [a, b), with
+    ``xr``, ``yr`` row r's position and ``Gm`` = G m_r. A loop with no sums in it, so the
+    compiler runs it in vector registers (square roots and divisions four at a time), where
+    the same loop with the sums is scalar: the sums must keep their order."""
+    for c in range(a, b):
+        dx = X[c] - xr
+        dy = Y[c] - yr
+        l2 = dx * dx + dy * dy
+        s = (Gm * M[c]) / (l2 * np.sqrt(l2))
+        gx[c - a] = s * dx
+        gy[c - a] = s * dy
+
+
 @_jit
 def _allpairs_block(t: int, X: FloatArray, Y: FloatArray, M: FloatArray, G: float,
                     cols: IntArray, ax: FloatArray, ay: FloatArray) -> None:
@@ -292,13 +311,15 @@ def _allpairs_block(t: int, X: FloatArray, Y: FloatArray, M: FloatArray, G: floa
     pair order: +g(r, p) for the rows r < p, then -g(p, c) for the columns c > p. Rows are
     walked in order; a pair inside the block is computed once and used for both of its
     ends (the pair symmetry); a pair from the block's own rows to a later block's columns
-    is computed here too, for its row's sum. Each pair's gradient is added where it is
-    computed: the divider bounds the loop, and the additions run in its shadow (a
-    vectorized row loop, then separate summing loops, was slower: this processor's
-    divider takes no more pairs a cycle in vector registers than in scalar ones).
+    is computed here too, for its row's sum. Each row's pairs are computed TERMS at a time
+    (vectorized, :func:`_gravity_terms`), then added in order: the same terms in the same
+    order as one scalar loop, 1.5x faster on this machine's AVX2 (the divider takes four
+    lanes at once).
     """
     n = M.size
     c0, c1 = cols[t], cols[t + 1]
+    gx = np.empty(TERMS)
+    gy = np.empty(TERMS)
     for c in range(c0, c1):
         ax[c] = 0.0
         ay[c] = 0.0
@@ -307,34 +328,31 @@ def _allpairs_block(t: int, X: FloatArray, Y: FloatArray, M: FloatArray, G: floa
         yr = Y[r]
         Gm = G * M[r]
         if r < c0:  # an earlier block's row: its terms on this block's columns only
-            for c in range(c0, c1):
-                dx = X[c] - xr
-                dy = Y[c] - yr
-                l2 = dx * dx + dy * dy
-                s = (Gm * M[c]) / (l2 * np.sqrt(l2))
-                ax[c] += s * dx
-                ay[c] += s * dy
+            for a in range(c0, c1, TERMS):
+                b = min(a + TERMS, c1)
+                _gravity_terms(X, Y, M, xr, yr, Gm, a, b, gx, gy)
+                for q in range(b - a):
+                    ax[a + q] += gx[q]
+                    ay[a + q] += gy[q]
             continue
         sx = ax[r]
         sy = ay[r]
-        for c in range(r + 1, c1):  # both ends in this block
-            dx = X[c] - xr
-            dy = Y[c] - yr
-            l2 = dx * dx + dy * dy
-            s = (Gm * M[c]) / (l2 * np.sqrt(l2))
-            gx = s * dx
-            gy = s * dy
-            ax[c] += gx
-            ay[c] += gy
-            sx -= gx
-            sy -= gy
-        for c in range(c1, n):  # the far end in a later block: the row's sum only
-            dx = X[c] - xr
-            dy = Y[c] - yr
-            l2 = dx * dx + dy * dy
-            s = (Gm * M[c]) / (l2 * np.sqrt(l2))
-            sx -= s * dx
-            sy -= s * dy
+        for a in range(r + 1, c1, TERMS):  # both ends in this block
+            b = min(a + TERMS, c1)
+            _gravity_terms(X, Y, M, xr, yr, Gm, a, b, gx, gy)
+            for q in range(b - a):
+                u = gx[q]
+                w = gy[q]
+                ax[a + q] += u
+                ay[a + q] += w
+                sx -= u
+                sy -= w
+        for a in range(c1, n, TERMS):  # the far end in a later block: the row's sum only
+            b = min(a + TERMS, n)
+            _gravity_terms(X, Y, M, xr, yr, Gm, a, b, gx, gy)
+            for q in range(b - a):
+                sx -= gx[q]
+                sy -= gy[q]
         ax[r] = sx
         ay[r] = sy
 
