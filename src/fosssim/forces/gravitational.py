@@ -12,6 +12,7 @@ from fosssim.forces.base import (EYE2, FloatArray, Force, Instances, IntArray, P
                                  pair_blocks, pair_geometry)
 from fosssim.kernels import pairs
 from fosssim.kernels.blocks import Blocks, split
+from fosssim.kernels.tuning import ThreadTuner
 from fosssim.sparse import Scatter, Triplets, local_pattern, pair_dofs
 
 if TYPE_CHECKING:
@@ -67,6 +68,11 @@ class GravitationalForce(Force):
         return compiled.allpairs_columns(self.size // 2, parts)
 
     @cached_property
+    def tuner(self) -> ThreadTuner:
+        """How many threads the column blocks run on, by measuring (speed only)."""
+        return ThreadTuner(self.columns.size - 1)
+
+    @cached_property
     def pattern(self) -> tuple[IntArray, IntArray]:
         """Rows and columns of the (K, 4, 4) local Hessians; built on first use only."""
         return local_pattern(pair_dofs(self.i, self.j))
@@ -85,7 +91,8 @@ class GravitationalForce(Force):
         if compiled is not None and grad.flags.c_contiguous:
             xc = np.ascontiguousarray(x, np.float64)
             if self.all_pairs_G is not None:
-                compiled.allpairs_gravity_add(xc, self.m, self.all_pairs_G, self.columns, grad)
+                compiled.allpairs_gravity_add(xc, self.m, self.all_pairs_G, self.columns, grad,
+                                              self.tuner)
             else:
                 compiled.pairs_add(compiled.GRAVITY, xc, xc, self.i, self.j, self.Gmm,
                                    self.Gmm, self.Gmm, False, self.blocks, grad)

@@ -10,10 +10,12 @@ blocks: the number of blocks changes speed only, never results.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
+
+from fosssim.kernels.tuning import ThreadTuner
 
 __all__ = ["Blocks", "split", "one_block", "PARALLEL_THRESHOLD"]
 
@@ -31,11 +33,14 @@ MAX_OVERLAP = 1.25
 @dataclass(frozen=True)
 class Blocks:
     """``starts`` (B+1,) particle boundaries; ``offsets`` (B+1,) and ``pairs`` (P,): each
-    block's pair indices, ascending (empty with one block: it takes pairs 0..K-1)."""
+    block's pair indices, ascending (empty with one block: it takes pairs 0..K-1);
+    ``tuner``: how many threads the blocks run on, by measuring (``kernels.tuning``)."""
 
     starts: IntArray
     offsets: IntArray
     pairs: IntArray
+    tuner: ThreadTuner = field(default_factory=lambda: ThreadTuner(1), compare=False,
+                               repr=False)
 
     @property
     def count(self) -> int:
@@ -62,4 +67,4 @@ def split(i: IntArray, j: IntArray, n: int, parts: int) -> Blocks:
     if sizes.sum() > MAX_OVERLAP * k:
         return one_block(n, k)
     offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-    return Blocks(starts, offsets, np.concatenate(lists).astype(np.int64))
+    return Blocks(starts, offsets, np.concatenate(lists).astype(np.int64), ThreadTuner(parts))

@@ -25,6 +25,7 @@ from numba import prange
 from numpy.typing import NDArray
 
 from fosssim.kernels.blocks import Blocks
+from fosssim.kernels.tuning import ThreadTuner, numba_threads
 
 _threads: list[ThreadPoolExecutor] = []
 
@@ -168,9 +169,17 @@ def pairs_add(kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntArray,
               grad: FloatArray) -> None:
     """``grad += scatter(g)`` for the pairs' gradients g (``pairs.spring_gradients`` or
     ``pairs.gravity_gradients`` by ``kind``), particle by particle in pair order."""
-    fn = _pairs_parallel if blocks.count > 1 else _pairs_serial
-    fn(kind, x, v, i, j, p1, p2, p3, bool(damped), blocks.starts, blocks.offsets, blocks.pairs,
-       grad)
+    args = (kind, x, v, i, j, p1, p2, p3, bool(damped), blocks.starts, blocks.offsets,
+            blocks.pairs, grad)
+    if blocks.count == 1:
+        _pairs_serial(*args)
+        return
+
+    def run(threads: int) -> None:
+        with numba_threads(threads):
+            _pairs_parallel(*args)
+
+    blocks.tuner.run(run)
 
 
 # ------------------------------------------------------------------ fused symplectic Euler
@@ -277,8 +286,14 @@ def symplectic_fused(x: FloatArray, v: FloatArray, m: FloatArray, fixed: NDArray
         return x_new, v_new
     # v_new holds the springs' sums until the block's particles are integrated (each entry
     # is read just before it is overwritten with the new velocity): no buffer of its own
-    _fused_parallel(x, v, m, fixed, i, j, k, l0, b, bool(damped), ops_kind, ops_x, ops_y,
-                    float(dt), blocks.starts, blocks.offsets, blocks.pairs, v_new, x_new, v_new)
+
+    def run(threads: int) -> None:
+        with numba_threads(threads):
+            _fused_parallel(x, v, m, fixed, i, j, k, l0, b, bool(damped), ops_kind, ops_x,
+                            ops_y, float(dt), blocks.starts, blocks.offsets, blocks.pairs,
+                            v_new, x_new, v_new)
+
+    blocks.tuner.run(run)
     return x_new, v_new
 
 
@@ -418,19 +433,29 @@ def allpairs_columns(n: int, parts: int) -> IntArray:
 
 
 def allpairs_gravity_add(x: FloatArray, m: FloatArray, G: float, cols: IntArray,
-                         grad: FloatArray) -> None:
+                         grad: FloatArray, tuner: ThreadTuner | None = None) -> None:
     """``grad +=`` the gravitation of every pair (i < j) in ``np.triu_indices`` order, one
     constant G, ``m`` (2N,): the bits of the pair list's scatter (``pairs_add`` with
-    Gmm = G m_i m_j), with each pair computed once inside a block."""
+    Gmm = G m_i m_j), with each pair computed once inside a block. Several blocks run
+    on as many threads, or on this one where ``tuner`` finds that faster."""
     if cols.size <= 2:
         _allpairs_serial(x, m, float(G), cols, grad)
         return
     X, Y, M = _allpairs_split(x, m)
     ax = np.empty(M.size)
     ay = np.empty(M.size)
-    # the blocks run in threads of their own: the kernels release the GIL (nogil)
-    list(_pool().map(lambda t: _allpairs_one(t, X, Y, M, float(G), cols, ax, ay, grad),
-                     range(cols.size - 1)))
+
+    def block(t: int) -> None:
+        _allpairs_one(t, X, Y, M, float(G), cols, ax, ay, grad)
+
+    def run(threads: int) -> None:
+        if threads == 1:  # each block writes its own particles: any order gives the bits
+            for t in range(cols.size - 1):
+                block(t)
+        else:  # threads of their own: the kernels release the GIL (nogil)
+            list(_pool().map(block, range(cols.size - 1)))
+
+    (tuner or ThreadTuner(cols.size - 1)).run(run)
 
 
 # ------------------------------------------------------------------ warm-up
