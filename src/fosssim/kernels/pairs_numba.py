@@ -441,19 +441,19 @@ def allpairs_gravity_add(x: FloatArray, m: FloatArray, G: float, cols: IntArray,
     if cols.size <= 2:
         _allpairs_serial(x, m, float(G), cols, grad)
         return
-    X, Y, M = _allpairs_split(x, m)
-    ax = np.empty(M.size)
-    ay = np.empty(M.size)
-
-    def block(t: int) -> None:
-        _allpairs_one(t, X, Y, M, float(G), cols, ax, ay, grad)
 
     def run(threads: int) -> None:
-        if threads == 1:  # each block writes its own particles: any order gives the bits
-            for t in range(cols.size - 1):
-                block(t)
-        else:  # threads of their own: the kernels release the GIL (nogil)
-            list(_pool().map(block, range(cols.size - 1)))
+        if threads == 1:
+            # one block, not the split's blocks in turn: those compute the pairs across two
+            # blocks twice (once for each end), half as much work again at two blocks
+            _allpairs_serial(x, m, float(G), cols[[0, -1]], grad)
+            return
+        X, Y, M = _allpairs_split(x, m)
+        ax = np.empty(M.size)
+        ay = np.empty(M.size)
+        # the blocks run in threads of their own: the kernels release the GIL (nogil)
+        list(_pool().map(lambda t: _allpairs_one(t, X, Y, M, float(G), cols, ax, ay, grad),
+                         range(cols.size - 1)))
 
     (tuner or ThreadTuner(cols.size - 1)).run(run)
 
