@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Candidates", "allpairs", "grid", "detector", "DETECTORS"]
+__all__ = ["Candidates", "allpairs", "grid", "grid_numpy", "detector", "DETECTORS"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -133,7 +133,28 @@ def _cell_size(lo: FloatArray, hi: FloatArray) -> float:
 
 def grid(p_lo: FloatArray, p_hi: FloatArray, e_lo: FloatArray, e_hi: FloatArray,
          edges: IntArray) -> Candidates:
-    """Every pair with overlapping boxes, found through a uniform grid."""
+    """Every pair with overlapping boxes, found through a uniform grid.
+
+    With the compiled kernels (``fosssim.kernels.compiled_collisions``) and finite boxes,
+    their grid gives the same pairs (the set is fixed by the box test) in one pass.
+    """
+    from fosssim.kernels import compiled_collisions
+
+    kern = compiled_collisions()
+    if kern is not None and len(p_lo) and bool(np.isfinite(p_lo).all() & np.isfinite(p_hi).all()
+                                              & np.isfinite(e_lo).all() & np.isfinite(e_hi).all()):
+        pp, pe = kern.grid_pairs(np.ascontiguousarray(p_lo, np.float64),
+                                 np.ascontiguousarray(p_hi, np.float64),
+                                 np.ascontiguousarray(e_lo, np.float64).reshape(-1, 2),
+                                 np.ascontiguousarray(e_hi, np.float64).reshape(-1, 2),
+                                 np.ascontiguousarray(edges, np.int64).reshape(-1, 2))
+        return Candidates(pp, pe)
+    return grid_numpy(p_lo, p_hi, e_lo, e_hi, edges)
+
+
+def grid_numpy(p_lo: FloatArray, p_hi: FloatArray, e_lo: FloatArray, e_hi: FloatArray,
+               edges: IntArray) -> Candidates:
+    """:func:`grid` on the plain numpy path (cells as sorted keys)."""
     n, ne = len(p_lo), len(e_lo)
     if n == 0:
         return Candidates(np.zeros((0, 2), np.int64), np.zeros((0, 2), np.int64))

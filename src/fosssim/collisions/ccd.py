@@ -23,12 +23,17 @@ end-of-step position.
 order, each seeing the positions earlier responses left; a vectorized swept-box
 broad phase picks the pairs to visit, and whenever a response moves particles
 their new sweeps are tested again against everything still to be visited.
+
+With the compiled kernels (``fosssim.kernels.collisions_numba``) and no collision hooks,
+everything after the broad phase runs as one compiled loop doing the same operations in the
+same order; ``FOSSSIM_KERNELS=numpy`` keeps this module's path.
 """
 
 from __future__ import annotations
 
 import heapq
 import math
+from types import ModuleType
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,7 +46,8 @@ from fosssim.collisions.polynomial import first_time
 from fosssim.impulse import PE, PH, PP, Impulse
 
 __all__ = ["pp_polynomials", "pe_polynomials", "ph_polynomials", "detect", "Hit", "StepMotion",
-           "ContinuousTimeCollisions", "swept_pairs", "apply_response"]
+           "ContinuousTimeCollisions", "swept_pairs", "apply_response", "compiled_kernels",
+           "compiled_candidates", "kernel_arrays"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -343,12 +349,53 @@ class _Sweeps:
         return out
 
 
+def compiled_kernels(shapes: Shapes) -> ModuleType | None:
+    """The compiled collision kernels for ``shapes``, or None: without numba, with
+    ``FOSSSIM_KERNELS=numpy``, or when the scene's catalogue has collision hooks (a user's
+    Python function must answer its pairs, so the whole handler stays on this module's path)."""
+    if shapes.hooks is not None:
+        return None
+    from fosssim.kernels import compiled_collisions
+    return compiled_collisions()
+
+
+def kernel_arrays(shapes: Shapes) -> tuple[FloatArray, IntArray, FloatArray, FloatArray,
+                                           FloatArray]:
+    """(radii (N,), edges (E, 2), edge radii (E,), halfplane points and normals (H, 2)) as
+    the contiguous float64/int64 arrays the compiled kernels take."""
+    return (np.ascontiguousarray(shapes.radii, np.float64),
+            np.ascontiguousarray(shapes.edges, np.int64).reshape(-1, 2),
+            np.ascontiguousarray(shapes.edge_radii, np.float64),
+            np.ascontiguousarray(shapes.hp_points, np.float64).reshape(-1, 2),
+            np.ascontiguousarray(shapes.hp_normals, np.float64).reshape(-1, 2))
+
+
+def compiled_candidates(kern: ModuleType, shapes: Shapes, qs: FloatArray, qe: FloatArray
+                        ) -> tuple[tuple[FloatArray, ...], IntArray, IntArray]:
+    """The swept boxes (lo, hi, elo, ehi) and the broad phase's pairs (pp, pe) of the motion
+    qs -> qe ((N, 2)), through the compiled kernels and the scene's broad phase."""
+    radii, edges, er, _, _ = kernel_arrays(shapes)
+    boxes = kern.swept_boxes(qs, qe, radii, edges, er)
+    c = shapes.detect(*boxes, edges)
+    return boxes, np.ascontiguousarray(c.pp, np.int64), np.ascontiguousarray(c.pe, np.int64)
+
+
+def _impulses(ints: IntArray, flts: FloatArray) -> list[Impulse]:
+    """Impulse records from the compiled handler's (K, 3) kind/particle/other and
+    nx/ny/time rows."""
+    return [Impulse(k, i, o, (nx, ny), t)
+            for (k, i, o), (nx, ny, t) in zip(ints.tolist(), flts.tolist())]
+
+
 class ContinuousTimeCollisions(ImpulseHandler):
     """The ``continuous-time`` handler: sequential first-contact impulses, records with times."""
 
     def handle(self, x_old: FloatArray, v_old: FloatArray, x_new: FloatArray,
                v_new: FloatArray, dt: float) -> list[Impulse]:
         s = self.shapes
+        kern = compiled_kernels(s)
+        if kern is not None:
+            return self._handle_compiled(kern, x_old, x_new, v_new, dt)
         st = StepMotion(x_old, x_new, v_new)
         queue = swept_pairs(s, st.qs, st.qe)  # sorted: already a heap
         queued = set(queue)
@@ -372,3 +419,18 @@ class ContinuousTimeCollisions(ImpulseHandler):
                         queued.add(new)
                         heapq.heappush(queue, new)
         return out
+
+    def _handle_compiled(self, kern: ModuleType, x_old: FloatArray, x_new: FloatArray,
+                         v_new: FloatArray, dt: float) -> list[Impulse]:
+        """:meth:`handle` through ``kernels.collisions_numba.ccd_sequential`` (same pairs,
+        same order, same impulses; ``x_new``/``v_new`` (2N,) changed in place)."""
+        s = self.shapes
+        qs = np.ascontiguousarray(x_old, np.float64).reshape(-1, 2)
+        qe, v = x_new.reshape(-1, 2), v_new.reshape(-1, 2)  # views: write through
+        (lo, hi, elo, ehi), pp, pe = compiled_candidates(kern, s, qs, qe)
+        radii, edges, er, hpp, hpn = kernel_arrays(s)
+        ints, flts = kern.ccd_sequential(qs, qe, v, radii, edges, er, hpp, hpn,
+                                         np.ascontiguousarray(s.fixed, np.bool_), s.M,
+                                         lo, hi, elo, ehi, pp, pe, float(dt),
+                                         float(self.cfactor))
+        return _impulses(ints, flts)

@@ -15,22 +15,30 @@ thickness):
    zones grow until they stop changing.
 
 The original's hybrid handler writes no impulse records.
+
+With the compiled kernels and no collision hooks, each pass's detection and its
+impulses run compiled (``ccd_detect_all``, ``ccd_respond_all``: the same pairs, the same
+operations in the same order); the impact zones' rigid motion stays here (it is rare).
+``FOSSSIM_KERNELS=numpy`` keeps the whole of this module's path.
 """
 
 from __future__ import annotations
 
 import math
+from types import ModuleType
 
 import numpy as np
 from numpy.typing import NDArray
 
-from fosssim.collisions.ccd import Hit, StepMotion, apply_response, detect, swept_pairs
+from fosssim.collisions.ccd import (Hit, StepMotion, apply_response, compiled_candidates,
+                                    compiled_kernels, detect, kernel_arrays, swept_pairs)
 from fosssim.collisions.narrowphase import ImpulseHandler, Shapes
 from fosssim.impulse import PE, PP, Impulse
 
 __all__ = ["HybridCollisions", "Zone", "grow_zones", "rigid_zone_motion"]
 
 FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
 Contact = tuple[int, int, int, Hit]  # (kind, particle, other, hit)
 Zone = tuple[frozenset[int], bool]  # (particles, touches a halfplane)
 
@@ -102,6 +110,23 @@ def _same_zones(a: list[Zone], b: list[Zone]) -> bool:
 class HybridCollisions(ImpulseHandler):
     """The ``hybrid`` handler (the penalty force is added by ``forces_for``)."""
 
+    def _detect_compiled(self, kern: ModuleType, qs: FloatArray, qe: FloatArray
+                         ) -> tuple[IntArray, FloatArray]:
+        """:func:`detect_all` through the compiled kernels: (K, 3) int64 (kind, particle,
+        other) and (K, 3) float64 (t, nx, ny), in visiting order."""
+        radii, edges, er, hpp, hpn = kernel_arrays(self.shapes)
+        _, pp, pe = compiled_candidates(kern, self.shapes, qs, qe)
+        return kern.ccd_detect_all(qs, qe, radii, edges, er, hpp, hpn, pp, pe)
+
+    def _contacts(self, kern: ModuleType | None, qs: FloatArray,
+                  qe: FloatArray) -> list[Contact]:
+        """Every contact over qs -> qe, compiled when ``kern`` is given."""
+        if kern is None:
+            return detect_all(self.shapes, qs, qe)
+        ints, flts = self._detect_compiled(kern, qs, qe)
+        return [(k, i, o, (t, (nx, ny)))
+                for (k, i, o), (t, nx, ny) in zip(ints.tolist(), flts.tolist())]
+
     def _impulse_passes(self, qs: FloatArray, qe: FloatArray, v: FloatArray,
                         dt: float) -> bool:
         """Up to maxiters simultaneous passes, in place; True when no contact is left."""
@@ -116,12 +141,29 @@ class HybridCollisions(ImpulseHandler):
             contacts = detect_all(self.shapes, qs, qe)
         return not contacts
 
-    def _impact_zones(self, qs: FloatArray, qe: FloatArray, v: FloatArray, dt: float) -> None:
-        zones = grow_zones(self.shapes, [], detect_all(self.shapes, qs, qe))
+    def _impulse_passes_compiled(self, kern: ModuleType, qs: FloatArray, qe: FloatArray,
+                                 v: FloatArray, dt: float) -> bool:
+        """:meth:`_impulse_passes` through the compiled kernels (qe, v (N, 2) in place)."""
+        s = self.shapes
+        _, edges, _, _, _ = kernel_arrays(s)
+        fixed = np.ascontiguousarray(s.fixed, np.bool_)
+        ints, flts = self._detect_compiled(kern, qs, qe)
+        for _ in range(self.maxiters):
+            if len(ints) == 0:
+                break
+            q_pass = qe.copy()
+            kern.ccd_respond_all(qs, q_pass, qe, v, edges, fixed, s.M, ints, flts, float(dt),
+                                 float(self.cfactor))
+            ints, flts = self._detect_compiled(kern, qs, qe)
+        return len(ints) == 0
+
+    def _impact_zones(self, qs: FloatArray, qe: FloatArray, v: FloatArray, dt: float,
+                      kern: ModuleType | None = None) -> None:
+        zones = grow_zones(self.shapes, [], self._contacts(kern, qs, qe))
         while True:
             for zone in zones:
                 rigid_zone_motion(self.shapes, qs, zone, dt, qe, v)
-            grown = grow_zones(self.shapes, zones, detect_all(self.shapes, qs, qe))
+            grown = grow_zones(self.shapes, zones, self._contacts(kern, qs, qe))
             if _same_zones(grown, zones):
                 return
             zones = grown
@@ -129,6 +171,12 @@ class HybridCollisions(ImpulseHandler):
     def handle(self, x_old: FloatArray, v_old: FloatArray, x_new: FloatArray,
                v_new: FloatArray, dt: float) -> list[Impulse]:
         qs, qe, v = x_old.reshape(-1, 2), x_new.reshape(-1, 2), v_new.reshape(-1, 2)
+        kern = compiled_kernels(self.shapes)
+        if kern is not None and qe.flags.c_contiguous and v.flags.c_contiguous:
+            qs = np.ascontiguousarray(qs, np.float64)
+            if not self._impulse_passes_compiled(kern, qs, qe, v, dt):
+                self._impact_zones(qs, qe, v, dt, kern)
+            return []
         if not self._impulse_passes(qs, qe, v, dt):
             self._impact_zones(qs, qe, v, dt)
         return []

@@ -49,6 +49,9 @@ class Shapes:
         # impulse formulas the handlers call: the response module, or the user's.
         self.hooks = hooks_for(system)
         self.responses = self.hooks.responses if self.hooks is not None else response
+        if self.hooks is not None and self.detect is broadphase.grid:
+            # with a user's hooks the whole run keeps to the plain numpy path (same pairs)
+            self.detect = broadphase.grid_numpy
 
 
 class ImpulseHandler:

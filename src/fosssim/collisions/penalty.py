@@ -7,6 +7,10 @@ are skipped (no direction). On an edge the force is shared by its ends with
 weights (1 - alpha) and alpha. The pairs come from the broad phase named by
 the scene, so a penalty scene of thousands of particles costs O(N) a step.
 No Hessian: penalty scenes run with explicit and symplectic Euler.
+
+With the compiled kernels and no collision hooks, the gradient is one compiled pass over
+the broad phase's pairs (``penalty_gradient``: the same tests, the same sums in the same
+order as below); ``FOSSSIM_KERNELS=numpy`` keeps this module's path.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
+from fosssim.collisions.ccd import compiled_kernels, kernel_arrays
 from fosssim.collisions.narrowphase import Contacts, Shapes, overlaps
 from fosssim.forces.base import FloatArray, Force
 from fosssim.impulse import PE, PP
@@ -58,7 +63,26 @@ class PenaltyForce(Force):
         _, gap = self._contacts(x)
         return float(0.5 * self.k * np.sum(gap * gap))
 
+    def _add_gradient_compiled(self, x: FloatArray, grad: FloatArray) -> bool:
+        """:meth:`add_gradient` through the compiled kernels; False (nothing done) where
+        they are off, the scene has collision hooks, or ``grad`` is not a contiguous
+        (2N,) float64 array to add into in place."""
+        kern = compiled_kernels(self.shapes)
+        if kern is None or not (grad.flags.c_contiguous and grad.dtype == np.float64):
+            return False
+        radii, edges, er, hpp, hpn = kernel_arrays(self.shapes)
+        X = np.ascontiguousarray(x, np.float64).reshape(-1, 2)
+        boxes = kern.boxes_at(X, radii, edges, er, 0.5 * self.h)
+        c = self.shapes.detect(*boxes, edges)
+        kern.penalty_gradient(X, radii, edges, er, hpp, hpn,
+                              np.ascontiguousarray(c.pp, np.int64),
+                              np.ascontiguousarray(c.pe, np.int64), float(self.k),
+                              float(self.h), grad.reshape(-1, 2))
+        return True
+
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
+        if self._add_gradient_compiled(x, grad):
+            return
         c, gap = self._contacts(x)
         if len(c) == 0:
             return

@@ -10,6 +10,10 @@ Every kernel has a plain numpy form and a compiled twin that gives the same bits
   order (the order of the numpy path's CSR scatter), the all-pairs gravitation using
   the pair symmetry, and the fused symplectic Euler step of springs, uniform fields
   and drag.
+- ``collisions_numba``: the compiled twins of collision handling (the grid broad phase,
+  continuous-time and hybrid impulses, the penalty force), :func:`compiled_collisions`.
+- ``hessians_numba``: the springs' local Hessians for the implicit integrators.
+- ``tuning``: one thread or all for a kernel split into blocks, chosen by timing it.
 - ``stream``: the STREAM triad, the machine's memory bandwidth as the benchmarks use it.
 
 :func:`compiled` returns the compiled module, or None where numba is not installed or
@@ -26,7 +30,7 @@ import tempfile
 from pathlib import Path
 from types import ModuleType
 
-__all__ = ["compiled", "threads", "threads_for", "warm"]
+__all__ = ["compiled", "compiled_collisions", "threads", "threads_for", "warm"]
 
 _loaded: list[ModuleType | None] = []
 _copies: list[Path] = []  # cache folders copied by _prepare_cache
@@ -47,6 +51,15 @@ def compiled() -> ModuleType | None:
 
             _loaded.append(pairs_numba)
     return _loaded[0]
+
+
+def compiled_collisions() -> ModuleType | None:
+    """``fosssim.kernels.collisions_numba``, or None where :func:`compiled` is None."""
+    if compiled() is None:
+        return None
+    from fosssim.kernels import collisions_numba
+
+    return collisions_numba
 
 
 def _writable(folder: Path) -> bool:
@@ -120,6 +133,10 @@ def warm(parallel: bool = True) -> None:
     mod = compiled()
     if mod is not None:
         mod.warm(parallel)
+        compiled_collisions().warm(parallel)  # type: ignore[union-attr]
+        from fosssim.kernels import hessians_numba
+
+        hessians_numba.warm()
     if not parallel:
         # the kernels are in memory now: the copy would only be left in the worker's folder
         for folder in _copies:

@@ -20,7 +20,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["spring_hessians"]
+__all__ = ["spring_hessians", "warm"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -55,3 +55,10 @@ def spring_hessians(x: FloatArray, i: IntArray, j: IntArray, k: FloatArray, l0: 
         row[8], row[9], row[10], row[11] = -sxx, -sxy, sxx, sxy
         row[12], row[13], row[14], row[15] = -syx, -syy, syx, syy
     return out
+
+
+def warm() -> None:
+    """Compile or load :func:`spring_hessians` (for the integer and float types springs have)."""
+    x = np.array([0.0, 0.0, 1.0, 0.0])
+    spring_hessians(x, np.array([0], np.int64), np.array([1], np.int64), np.ones(1),
+                    np.ones(1), 1.0)
