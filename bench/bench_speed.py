@@ -26,6 +26,7 @@ import os
 import statistics
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -291,8 +292,11 @@ import numba  # its import (about 0.5 s) counts as start-up, not as compile time
 import numpy as np
 from fosssim.demos import cloth_arrays
 from fosssim.forces import GravitationalForce, SimpleGravity, SpringForce
-from fosssim.integrators import explicit_euler, symplectic_euler
+from fosssim.integrators import explicit_euler, linearized_implicit_euler, symplectic_euler
+from fosssim.simulation import Simulation
 from fosssim.system import System
+sys.path.insert(0, sys.argv[2])  # bench/: the collision benchmark's gas
+from bench_collisions import gas_in_a_box
 x, m, fixed, edges, l0 = cloth_arrays(int(sys.argv[1]))
 k = len(edges)
 cloth = System.from_arrays(x, 0 * x, m, fixed=fixed, edges=edges, forces=[
@@ -302,11 +306,16 @@ i, j = np.triu_indices(300, 1)
 xs = np.random.default_rng(0).normal(size=600)
 nbody = System.from_arrays(xs, 0 * xs, np.ones(300), forces=[
     (GravitationalForce, {"i": i, "j": j, "G": np.full(i.size, 1e-3)})])
+gases = [Simulation(gas_in_a_box(200, c, "contest", seed=1))
+         for c in ("continuous-time", "hybrid")]
 t1 = time.perf_counter()
 def steps():
     a = symplectic_euler(cloth, cloth.x0, cloth.v0, 1e-3)  # fused
     b = explicit_euler(cloth, cloth.x0, cloth.v0, 1e-3)    # spring kernel, general path
     c = symplectic_euler(nbody, xs, 0 * xs, 1e-3)          # all-pairs kernel
+    d = linearized_implicit_euler(cloth, cloth.x0, cloth.v0, 1e-3)  # spring Hessians
+    for gas in gases:  # collision kernels: grid, continuous-time, hybrid with its penalty
+        gas.step()
 t = time.perf_counter(); steps(); first = time.perf_counter() - t
 t = time.perf_counter(); steps(); second = time.perf_counter() - t
 import resource
@@ -320,7 +329,8 @@ def first_step(g: int, env: dict[str, str]) -> tuple[float, float, float]:
     import subprocess
     import sys
 
-    out = subprocess.run([sys.executable, "-c", FIRST_STEP, str(g)], capture_output=True,
+    here = str(Path(__file__).resolve().parent)
+    out = subprocess.run([sys.executable, "-c", FIRST_STEP, str(g), here], capture_output=True,
                          text=True, env={**os.environ, **env}, check=True)
     a, b, c = out.stdout.split()
     return float(a), float(b), float(c) / 1024
@@ -334,7 +344,7 @@ def bench_start_up() -> None:
     warm = sorted(first_step(20, {})[1] for _ in range(3))[1]
     with tempfile.TemporaryDirectory() as d:
         cold = first_step(20, {"NUMBA_CACHE_DIR": d})[1]
-    show("first steps' compile, warm cache", "3 kernels", warm, 1.0, 1.0 / max(warm, 1e-9), 1.0,
+    show("first steps' compile, warm cache", "6 steps", warm, 1.0, 1.0 / max(warm, 1e-9), 1.0,
          f"{warm:.2f} s (target <= 1 s); cold cache {cold:.1f} s  [columns: seconds]")
 
 
