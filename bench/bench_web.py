@@ -12,6 +12,14 @@ the cloth's stepping in this process and the frames the server sends a plain
 WebSocket client, to set the page's numbers against.
 
     .venv/bin/python bench/bench_web.py [--seconds 8] [--grid 101] [--dt 0.001]
+        [--small-grid 101] [--profile] [--trace]
+
+``--profile`` samples the page's main thread with V8's profiler (the hottest functions);
+``--trace`` traces the browser and prints the CPU time of each of its threads per frame (on
+a machine shared with other work the wall-clock figures count the time the page waited for a
+core; CPU time does not). The figures of the target row are those of the big cloth
+(``--grid 317 --dt 0.0001``: 100,489 particles, frames of 16-bit positions, see
+``server/protocol.py``), printed last with the load average.
 
 Headless Chromium draws with SwiftShader (WebGL on the CPU) here; a desktop
 browser with a GPU draws faster, so these frame times are an upper bound.
@@ -21,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import sys
 import tempfile
@@ -45,25 +54,147 @@ def percentile(xs: list[float], q: float) -> float:
     return s[min(len(s) - 1, int(round(q * (len(s) - 1))))]
 
 
-def measure(page: Any, seconds: float) -> dict[str, float]:
-    """Frame intervals and frames received over ``seconds`` of playing."""
-    page.evaluate("window.__fosssim.frameTimes.length = 0")
-    f0, s0, t0 = page.evaluate("window.__fosssim.framesReceived"), \
-        page.evaluate("window.__fosssim.step"), time.perf_counter()
+# What the page counts, read at once (one round trip, so the counts belong together).
+_COUNTS = ("() => { const f = window.__fosssim; return [f.framesReceived, f.framesShown, f.step, "
+           "f.frames, performance.now()]; }")
+
+
+def measure(page: Any, seconds: float) -> tuple[dict[str, float], dict[str, float]]:
+    """Frame intervals, frames received and frames shown over ``seconds`` of playing, and
+    the page's main-thread milliseconds per second in each phase (``player/perf.ts``).
+
+    "new frames shown/s" counts the animation frames that drew a frame other than the one
+    drawn before: frames of the simulation that reached the screen. "frames recv/s" counts
+    the frames the page took into its store (every one of them is drawable: the timeline
+    reaches it)."""
+    page.evaluate("window.__fosssim.frameTimes.length = 0; window.__fosssim.resetPerf()")
+    (f0, n0, s0, k0, p0), t0 = page.evaluate(_COUNTS), time.perf_counter()
     page.wait_for_timeout(seconds * 1000)
     times: list[float] = page.evaluate("Array.from(window.__fosssim.frameTimes)")
-    f1, s1, t1 = page.evaluate("window.__fosssim.framesReceived"), \
-        page.evaluate("window.__fosssim.step"), time.perf_counter()
+    perf: dict[str, list[float]] = page.evaluate("window.__fosssim.perf")
+    (f1, n1, s1, k1, p1), t1 = page.evaluate(_COUNTS), time.perf_counter()
     if len(times) < 2:
         raise RuntimeError("the page recorded no frame times: is it drawing?")
     mean = statistics.fmean(times)
-    return {
+    page_s = (p1 - p0) / 1000.0
+    row = {
         "frames drawn": len(times), "mean ms": mean, "p50 ms": percentile(times, 0.5),
         "p95 ms": percentile(times, 0.95), "p99 ms": percentile(times, 0.99),
         "max ms": max(times), "page fps": 1000.0 / mean,
         "over 20 ms": sum(t > 20.0 for t in times) / len(times),
-        "frames recv/s": (f1 - f0) / (t1 - t0), "steps/s": (s1 - s0) / (t1 - t0),
+        "frames recv/s": (f1 - f0) / (t1 - t0),
+        "new shown/s": (n1 - n0) / (t1 - t0), "steps/s": (s1 - s0) / (t1 - t0),
     }
+    phases = {name: ms / page_s for name, (ms, _calls) in perf.items()}
+    phases["message calls/s"] = perf["message"][1] / page_s
+    return row, phases
+
+
+def profile(page: Any, seconds: float, top: int = 18) -> list[tuple[str, float, float]]:
+    """The page's main thread sampled by V8's profiler (CDP) over ``seconds``: the ``top``
+    functions by self time, as (name at url:line, self ms per s, total ms per s)."""
+    cdp = page.context.new_cdp_session(page)
+    cdp.send("Profiler.enable")
+    cdp.send("Profiler.setSamplingInterval", {"interval": 250})  # microseconds
+    cdp.send("Profiler.start")
+    page.wait_for_timeout(seconds * 1000)
+    prof = cdp.send("Profiler.stop")["profile"]
+    cdp.detach()
+    nodes = {nd["id"]: nd for nd in prof["nodes"]}
+    parent: dict[int, int] = {}
+    for nd in prof["nodes"]:
+        for c in nd.get("children", []):
+            parent[c] = nd["id"]
+
+    def name(nid: int) -> str:
+        cf = nodes[nid]["callFrame"]
+        where = cf["url"].rsplit("/", 1)[-1]
+        return f"{cf['functionName'] or '(anonymous)'} {where}:{cf['lineNumber'] + 1}" if where \
+            else cf["functionName"] or "(anonymous)"
+
+    self_ms: dict[str, float] = {}
+    total_ms: dict[str, float] = {}
+    span = (prof["endTime"] - prof["startTime"]) / 1e6  # s
+    for nid, dt in zip(prof["samples"], prof["timeDeltas"]):
+        ms = dt / 1000.0
+        self_ms[name(nid)] = self_ms.get(name(nid), 0.0) + ms
+        seen: set[str] = set()
+        k: int | None = nid
+        while k is not None:  # each function once per sample, however deep it recurses
+            nm = name(k)
+            if nm not in seen:
+                seen.add(nm)
+                total_ms[nm] = total_ms.get(nm, 0.0) + ms
+            k = parent.get(k)
+    ranked = sorted(self_ms, key=lambda k: -self_ms[k])[:top]
+    return [(k, self_ms[k] / span, total_ms[k] / span) for k in ranked]
+
+
+# Trace categories whose events carry thread CPU time ("tdur") on the threads that matter.
+_TRACE_CATEGORIES = ["devtools.timeline", "v8", "blink", "cc", "toplevel", "viz", "gpu"]
+
+
+def thread_cpu(browser: Any, page: Any, seconds: float, top: int = 10) -> dict[str, Any]:
+    """CPU time by thread of every Chromium process while the page plays, from a trace:
+    ``{"received/s", "shown/s", "threads": [(process/thread, cpu ms per s, wall ms per s)],
+    "main": [(event, self cpu ms per s)]}`` (main: the page's main thread, by event).
+
+    Wall time counts the time a thread was preempted by other processes too; CPU time does
+    not: on a machine shared with other work, CPU time per frame is what the same frame costs
+    a thread that has a core to itself."""
+    browser.start_tracing(page=page, categories=_TRACE_CATEGORIES)
+    (f0, n0, *_), t0 = page.evaluate(_COUNTS), time.perf_counter()
+    page.wait_for_timeout(seconds * 1000)
+    (f1, n1, *_), t1 = page.evaluate(_COUNTS), time.perf_counter()
+    raw = json.loads(browser.stop_tracing())
+    events = raw["traceEvents"] if isinstance(raw, dict) else raw
+    threads: dict[tuple[int, int], str] = {}
+    procs: dict[int, str] = {}
+    for e in events:
+        if e.get("ph") == "M" and e.get("name") == "thread_name":
+            threads[(e["pid"], e["tid"])] = e["args"]["name"]
+        elif e.get("ph") == "M" and e.get("name") == "process_name":
+            procs[e["pid"]] = e["args"]["name"]
+    by_thread: dict[tuple[int, int], list[dict[str, Any]]] = {}
+    for e in events:
+        if e.get("ph") == "X" and "dur" in e:
+            by_thread.setdefault((e["pid"], e["tid"]), []).append(e)
+    span = t1 - t0
+    rows: list[tuple[str, float, float]] = []
+    main: dict[str, float] = {}
+    for key, evs in by_thread.items():
+        cpu, wall, self_cpu = _thread_times(evs)
+        name = f"{procs.get(key[0], key[0])}/{threads.get(key, '?')}"
+        rows.append((name, cpu / span, wall / span))
+        if threads.get(key) == "CrRendererMain" and cpu > sum(main.values()):
+            main = {k: v / span for k, v in self_cpu.items()}
+    rows.sort(key=lambda r: -r[1])
+    return {"received/s": (f1 - f0) / span, "shown/s": (n1 - n0) / span, "threads": rows[:top],
+            "main": sorted(main.items(), key=lambda kv: -kv[1])[:top]}
+
+
+def _thread_times(evs: list[dict[str, Any]]) -> tuple[float, float, dict[str, float]]:
+    """Top-level CPU and wall ms of one thread's complete events, and each event name's
+    self CPU ms (its own less that of the events nested in it)."""
+    evs.sort(key=lambda e: (e["ts"], -e["dur"]))
+    cpu = wall = 0.0
+    end = -1.0
+    self_cpu: dict[str, float] = {}
+    stack: list[dict[str, Any]] = []
+    for e in evs:
+        while stack and stack[-1]["ts"] + stack[-1]["dur"] <= e["ts"]:
+            stack.pop()
+        td = e.get("tdur", 0) / 1000.0
+        if stack:
+            parent = stack[-1]["name"]
+            self_cpu[parent] = self_cpu.get(parent, 0.0) - td
+        if e["ts"] >= end:  # not inside the last top-level event
+            cpu += td
+            wall += e["dur"] / 1000.0
+            end = e["ts"] + e["dur"]
+        self_cpu[e["name"]] = self_cpu.get(e["name"], 0.0) + td
+        stack.append(e)
+    return cpu, wall, self_cpu
 
 
 def wait_playing(page: Any, n: int, timeout_s: float = 600.0, also: str = "true") -> None:
@@ -77,13 +208,14 @@ def wait_playing(page: Any, n: int, timeout_s: float = 600.0, also: str = "true"
     page.wait_for_function(f"window.__fosssim.framesReceived > {start + 10}", **opts)
 
 
-def stepping_rate(scene: Any, steps: int = 100) -> float:
-    """Steps per second of the server's own stepper (a step and its frame), in this process."""
+def stepping_rate(scene: Any, steps: int = 100) -> tuple[float, int]:
+    """Steps per second of the server's own stepper (a step and its frame), in this process,
+    and the bytes of one frame as the server sends it."""
     stepper = LocalStepper(scene)
-    stepper.advance(1, 1)
+    size = len(stepper.advance(1, 1)[-1])
     t0 = time.perf_counter()
     stepper.advance(steps, 1)
-    return steps / (time.perf_counter() - t0)
+    return steps / (time.perf_counter() - t0), size
 
 
 def socket_rate(url: str, scene: Any, fps: float, seconds: float) -> float:
@@ -114,21 +246,48 @@ def boxed(scene: Any) -> Any:
     return scene.model_copy(update={"halfplanes": walls, "particlepaths": [path]})
 
 
+TARGET_FPS = 30.0  # the speed target's row: frames/s received and drawn for the big cloth
+
+
+def load(page: Any, scene: Any, n: int, also: str = "true") -> float:
+    """Seconds from handing the page ``scene`` to its playing (frames past step 0 arriving)."""
+    t0 = time.perf_counter()
+    # As JSON text: Playwright's serialisation of a 4 MB object argument takes ~35 s.
+    page.evaluate("t => window.__fosssim.loadScene(JSON.parse(t), true)", json.dumps(scene_to_dict(scene)))
+    wait_playing(page, n, also=also)
+    return time.perf_counter() - t0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seconds", type=float, default=8.0, help="measuring time per scene")
     ap.add_argument("--grid", type=int, default=101, help="cloth size (grid x grid particles)")
     ap.add_argument("--dt", type=float, default=0.001, help="cloth time step")
+    ap.add_argument("--small-grid", type=int, default=101,
+                    help="also measure this smaller cloth (dt 0.001) when --grid differs (0: no)")
+    ap.add_argument("--profile", action="store_true",
+                    help="also sample the page's main thread (V8 profiler) while the big cloth plays")
+    ap.add_argument("--trace", action="store_true",
+                    help="also trace the browser while the big cloth plays: CPU time per thread "
+                         "and per frame (what a frame costs on a machine not shared with others)")
     args = ap.parse_args()
 
+    load_start = os.getloadavg()
     from threadpoolctl import threadpool_limits
     threadpool_limits(1, user_api="blas")  # as the server does (fosssim serve)
     big = cloth(g=args.grid, shear=False, integrator="symplectic-euler", dt=args.dt)
     big = big.model_copy(update={"duration": 1000.0})
     n, springs = len(big.particles), len(big.forces) - 1
-    rate = stepping_rate(big)
+    rate, frame_bytes = stepping_rate(big)
+    small = None
+    if args.small_grid and args.small_grid != args.grid:
+        small = cloth(g=args.small_grid, shear=False, integrator="symplectic-euler", dt=0.001)
+        small = small.model_copy(update={"duration": 1000.0})
 
-    rows: list[tuple[str, dict[str, float]]] = []
+    rows: list[tuple[str, dict[str, float], dict[str, float]]] = []
+    hot: list[tuple[str, float, float]] = []
+    traced: dict[str, Any] | None = None
+    loads: dict[str, float] = {}
     with tempfile.TemporaryDirectory() as tmp, launch() as browser:
         server = Server(None, Path(tmp) / "serve.log")
         try:
@@ -137,25 +296,27 @@ def main() -> int:
             page = browser.new_page(viewport=VIEWPORT)
             page.goto(server.url)
             wait_playing(page, 2)
-            rows.append(("spring demo (baseline)", measure(page, args.seconds)))
-            t0 = time.perf_counter()
-            # As JSON text: Playwright's serialisation of a 4 MB object argument takes ~35 s.
-            page.evaluate("t => window.__fosssim.loadScene(JSON.parse(t), true)",
-                          json.dumps(scene_to_dict(big)))
-            wait_playing(page, n)
-            load_s = time.perf_counter() - t0
-            rows.append((f"cloth {args.grid}x{args.grid}", measure(page, args.seconds)))
+            rows.append(("spring demo (baseline)", *measure(page, args.seconds)))
+            if small is not None:
+                g = args.small_grid
+                loads[f"cloth {g}x{g}"] = load(page, small, g * g)
+                rows.append((f"cloth {g}x{g}", *measure(page, args.seconds)))
+            loads[f"cloth {args.grid}x{args.grid}"] = load(page, big, n)
+            rows.append((f"cloth {args.grid}x{args.grid}", *measure(page, args.seconds)))
             raster = page.evaluate("window.__fosssim.raster")
+            if args.profile:
+                hot = profile(page, args.seconds)
+            if args.trace:
+                traced = thread_cpu(browser, page, args.seconds)
             # The same cloth with every primitive drawn by WebGL (no CPU pixel layer).
             page.evaluate("window.__fosssim.setRaster('gpu')")
             page.wait_for_timeout(500)
-            rows.append(("cloth, WebGL only", measure(page, args.seconds)))
+            rows.append(("cloth, WebGL only", *measure(page, args.seconds)))
             # The cloth between four walls, a corner's path drawn: all still on the CPU canvas.
             page.evaluate("window.__fosssim.setRaster('auto')")
-            page.evaluate("t => window.__fosssim.loadScene(JSON.parse(t), true)",
-                          json.dumps(scene_to_dict(boxed(big))))
-            wait_playing(page, n, also="window.__fosssim.scene.halfplanes.length === 4")
-            rows.append(("cloth, walls and a path", measure(page, args.seconds)))
+            loads["cloth, walls and a path"] = load(
+                page, boxed(big), n, also="window.__fosssim.scene.halfplanes.length === 4")
+            rows.append(("cloth, walls and a path", *measure(page, args.seconds)))
             boxed_raster = page.evaluate("window.__fosssim.raster")
         finally:
             server.stop()
@@ -165,26 +326,56 @@ def main() -> int:
           f"{args.seconds:g} s measured per scene; headless Chromium {VIEWPORT['width']}x"
           f"{VIEWPORT['height']}")
     print(f"{'':24}" + "".join(f"{k:>14}" for k in keys))
-    for name, r in rows:
+    for name, r, _ in rows:
         print(f"{name:24}" + "".join(
             f"{r[k]:>14.1%}" if k == "over 20 ms" else f"{r[k]:>14.2f}" for k in keys))
-    base, cl, gl, bx = rows[0][1], rows[1][1], rows[2][1], rows[3][1]
-    for name, r in (("ratio cloth / baseline", cl), ("ratio WebGL / baseline", gl),
-                    ("ratio walls / baseline", bx)):
-        print(f"{name:24}" + "".join(
+    base = rows[0][1]
+    for name, r, _ in rows[1:]:
+        print(f"{'ratio ' + name[:12] + ' / base':24}" + "".join(
             f"{(r[k] / base[k] if base[k] else float('nan')):>14.2f}" for k in keys))
+    print("the page's main thread, ms per second of playing, by phase (player/perf.ts):")
+    pkeys = list(rows[0][2])
+    print(f"{'':24}" + "".join(f"{k:>16}" for k in pkeys))
+    for name, _, ph in rows:
+        print(f"{name:24}" + "".join(f"{ph[k]:>16.1f}" for k in pkeys))
+    if hot:
+        print(f"hottest functions of the page's main thread, cloth {args.grid}x{args.grid} "
+              "(V8 profiler; ms per second, self and total):")
+        for nm, self_ms, total in hot:
+            print(f"  {self_ms:8.1f} {total:8.1f}  {nm}")
+    if traced:
+        per = max(traced["shown/s"], 1e-9)
+        print(f"CPU time by thread, cloth {args.grid}x{args.grid}, traced ({traced['received/s']:.1f} "
+              f"frames/s received, {traced['shown/s']:.1f} shown while tracing): cpu ms/s, wall ms/s, "
+              "cpu ms per frame shown")
+        for nm, cpu, wall in traced["threads"]:
+            print(f"  {cpu:8.1f} {wall:8.1f} {cpu / per:8.2f}  {nm}")
+        print("  the page's main thread by event (self cpu ms/s; FunctionCall: the page's script):")
+        for nm, ms in traced["main"]:
+            print(f"  {ms:8.1f}           {ms / per:8.2f}  {nm}")
     print(f"cloth, walls and a path: whole picture on the CPU canvas: {boxed_raster['cpuCanvas']}")
     print(f"WebGL: {raster['renderer']} (software: {raster['software']}); the cloth's thin edges "
           f"{'and' if raster['cpuDiscs'] else 'but not'} small discs drawn on the CPU: "
           f"{raster['cpuEdges']}/{raster['cpuDiscs']}, whole picture on the CPU canvas: "
           f"{raster['cpuCanvas']}")
-    print(f"cloth load (send, compile, first frames): {load_s:.2f} s")
-    print(f"cloth stepping (a step and its frame) in this process: {rate:.1f} steps/s")
+    for name, secs in loads.items():
+        print(f"{name} load (send, check, build, first frames): {secs:.2f} s")
+    print(f"cloth stepping (a step and its frame) in this process: {rate:.1f} steps/s; "
+          f"a frame is {frame_bytes:,} bytes")
     for fps, r in socket_rates.items():
         print(f"server -> a plain WebSocket client, rate {fps:g} fps, 1 step per frame: "
               f"{r:.1f} frames/s ({r / min(fps, rate):.2f} of min(rate, in-process stepping))")
+    cl = next(r for name, r, _ in rows if name == f"cloth {args.grid}x{args.grid}")
     print(f"server -> the page: {cl['frames recv/s']:.1f} frames/s "
           f"({cl['frames recv/s'] / min(P.RATE_DEFAULT, rate):.2f} of min(60, in-process stepping))")
+    print("load average (1, 5, 15 min) at the start: " + ", ".join(f"{v:.2f}" for v in load_start)
+          + "; at the end: " + ", ".join(f"{v:.2f}" for v in os.getloadavg())
+          + f" ({os.cpu_count()} cores)")
+    got = min(cl["frames recv/s"], cl["new shown/s"])
+    print(f"target: streaming a {args.grid}x{args.grid} cloth ({n} particles) to the page: "
+          f"{cl['frames recv/s']:.1f} frames/s received, {cl['new shown/s']:.1f} new frames/s shown, "
+          f"{cl['page fps']:.1f} fps drawn; target >= {TARGET_FPS:g}; "
+          f"met: {'yes' if got >= TARGET_FPS and cl['page fps'] >= TARGET_FPS else 'no'}")
     return 0
 
 

@@ -9,7 +9,9 @@
 import {
   FRAME_HEADER_BYTES,
   FRAME_KIND_POSITIONS,
+  FRAME_KIND_POSITIONS_Q16,
   FRAME_OFFSETS,
+  Q16_BOX_BYTES,
   WS_PATH,
   type ClientMessage,
   type ServerMessage,
@@ -17,7 +19,8 @@ import {
 import { decodeFrameHeader, frameKind, type FrameHeader } from "./header";
 
 /**
- * One decoded binary frame. `xy` views the message's bytes (float32, length 2N);
+ * One decoded binary frame. `xy`: the positions (float32, length 2N; a view of the
+ * message's bytes for float32 frames);
  * `strain` the strain of the scene's constant strain triangles (float32, length T, often 0).
  */
 export interface Frame extends FrameHeader {
@@ -30,21 +33,49 @@ export interface Frame extends FrameHeader {
  * `loaded` message's counts). Bytes after them are ignored (a later protocol
  * version may append velocities and impulses). Throws with a clear message on
  * a frame of the wrong kind or size.
+ *
+ * Kind FRAME_KIND_POSITIONS carries float32 positions (`xy` views the message's
+ * bytes); FRAME_KIND_POSITIONS_Q16 (large scenes) 16-bit fractions of the frame's
+ * box, unpacked here into a new float32 `xy`.
  */
 export function decodeFrame(buffer: ArrayBuffer, n: number, triangles = 0): Frame {
-  const need = FRAME_HEADER_BYTES + 8 * n + 4 * triangles;
+  const view = new DataView(buffer);
+  const kind = buffer.byteLength >= 4 ? frameKind(view) : -1;
+  const q16 = kind === FRAME_KIND_POSITIONS_Q16;
+  // Bytes of the positions: float32 pairs, or the box then uint16 pairs.
+  const positionBytes = q16 ? Q16_BOX_BYTES + 4 * n : 8 * n;
+  const need = FRAME_HEADER_BYTES + positionBytes + 4 * triangles;
   if (buffer.byteLength < need) {
     const what = triangles > 0 ? `${n} particles and ${triangles} triangles` : `${n} particles`;
     throw new Error(`frame too short: ${buffer.byteLength} bytes, expected at least ${need} for ${what}`);
   }
-  const view = new DataView(buffer);
-  const kind = frameKind(view);
-  if (kind !== FRAME_KIND_POSITIONS) throw new Error(`unknown frame kind ${kind}`);
+  if (kind !== FRAME_KIND_POSITIONS && !q16) throw new Error(`unknown frame kind ${kind}`);
   // float32 needs 4-byte alignment; the header is 48 bytes so a fresh buffer aligns.
-  const xy = new Float32Array(buffer, FRAME_OFFSETS.positions, 2 * n);
+  const xy = q16 ? unpackQ16(buffer, FRAME_OFFSETS.positions, n) : new Float32Array(buffer, FRAME_OFFSETS.positions, 2 * n);
   // Strain follows the positions (4-byte aligned as they are).
-  const strain = new Float32Array(buffer, FRAME_OFFSETS.positions + 8 * n, triangles);
+  const strain = new Float32Array(buffer, FRAME_OFFSETS.positions + positionBytes, triangles);
   return { ...decodeFrameHeader(view), xy, strain };
+}
+
+/**
+ * The 2N float32 positions of a Q16 payload at byte `offset` of `buffer`:
+ * float64 x0, y0, sx, sy, then uint16 q[2N]; x = x0 + q[2i] sx, y = y0 + q[2i+1] sy
+ * (worked in float64, then rounded once to float32).
+ */
+export function unpackQ16(buffer: ArrayBuffer, offset: number, n: number): Float32Array {
+  const box = new DataView(buffer, offset, Q16_BOX_BYTES);
+  const x0 = box.getFloat64(0, true);
+  const y0 = box.getFloat64(8, true);
+  const sx = box.getFloat64(16, true);
+  const sy = box.getFloat64(24, true);
+  // The payload is little-endian, as Uint16Array reads it on every browser's platform.
+  const q = new Uint16Array(buffer, offset + Q16_BOX_BYTES, 2 * n);
+  const xy = new Float32Array(2 * n);
+  for (let i = 0; i < 2 * n; i += 2) {
+    xy[i] = x0 + q[i]! * sx;
+    xy[i + 1] = y0 + q[i + 1]! * sy;
+  }
+  return xy;
 }
 
 export interface ConnectionHandlers {

@@ -7,12 +7,23 @@
  * float32 (frame k of a chunk at [k * 2N, (k + 1) * 2N)), so a long run does
  * not allocate one small array per frame. Scenes with constant strain
  * triangles also keep each frame's strain (float32, T per frame) the same way.
+ * A chunk holds up to 256 frames and at most about 16 MB: a big scene's
+ * frames (0.8 MB each at 100,000 particles) come in chunks of a few dozen, so
+ * that neither a new chunk (memory the browser must find at once) nor the
+ * budget's dropping of the oldest is a step of hundreds of megabytes.
  */
 
 import type { Frame } from "./connection";
 
-/** Frames kept per chunk; a chunk holds FRAMES_PER_CHUNK * 2N float32. */
+/** The most frames a chunk holds; a chunk holds framesPerChunk * (2N + T) float32. */
 const FRAMES_PER_CHUNK = 256;
+/** The largest chunk (bytes) when frames are big: fewer frames per chunk then. */
+const CHUNK_BYTES_MAX = 16 * 1024 * 1024;
+
+/** Frames per chunk for frames of `floats` float32 each (between 1 and FRAMES_PER_CHUNK). */
+export function framesPerChunk(floats: number): number {
+  return Math.max(1, Math.min(FRAMES_PER_CHUNK, Math.floor(CHUNK_BYTES_MAX / Math.max(1, 4 * floats))));
+}
 /** Default cap on the memory held by positions (bytes); the oldest frames go first. */
 const DEFAULT_BUDGET_BYTES = 512 * 1024 * 1024;
 
@@ -60,6 +71,8 @@ export class FrameStore {
   private strainChunks: Float32Array[] = [];
   /** Index of the first kept frame within chunks[0]. */
   private offset = 0;
+  /** Frames per chunk for the current n and triangles. */
+  private perChunk = FRAMES_PER_CHUNK;
   private readonly budgetBytes: number;
 
   constructor(budgetBytes = DEFAULT_BUDGET_BYTES) {
@@ -83,6 +96,7 @@ export class FrameStore {
     this.chunks = [];
     this.offset = 0;
     this.dropped = 0;
+    this.perChunk = framesPerChunk(2 * n + triangles);
   }
 
   /**
@@ -94,13 +108,13 @@ export class FrameStore {
     if (frame.step <= last) this.clear(this.n);
     const size = 2 * this.n;
     const slot = this.offset + this.count;
-    const chunkIndex = Math.floor(slot / FRAMES_PER_CHUNK);
+    const chunkIndex = Math.floor(slot / this.perChunk);
     const tris = this.triangles;
     if (chunkIndex === this.chunks.length) {
-      this.chunks.push(new Float32Array(FRAMES_PER_CHUNK * size));
-      this.strainChunks.push(new Float32Array(FRAMES_PER_CHUNK * tris));
+      this.chunks.push(new Float32Array(this.perChunk * size));
+      this.strainChunks.push(new Float32Array(this.perChunk * tris));
     }
-    const within = slot % FRAMES_PER_CHUNK;
+    const within = slot % this.perChunk;
     this.chunks[chunkIndex]!.set(frame.xy.subarray(0, size), within * size);
     if (tris > 0) {
       const strain = frame.strain.subarray(0, tris);
@@ -122,8 +136,8 @@ export class FrameStore {
     if (k < 0 || k >= this.count) throw new RangeError(`frame ${k} is not stored (0..${this.count - 1})`);
     const size = 2 * this.n;
     const slot = this.offset + k;
-    const chunk = this.chunks[Math.floor(slot / FRAMES_PER_CHUNK)]!;
-    const within = slot % FRAMES_PER_CHUNK;
+    const chunk = this.chunks[Math.floor(slot / this.perChunk)]!;
+    const within = slot % this.perChunk;
     return chunk.subarray(within * size, (within + 1) * size);
   }
 
@@ -132,8 +146,8 @@ export class FrameStore {
     if (k < 0 || k >= this.count) throw new RangeError(`frame ${k} is not stored (0..${this.count - 1})`);
     const tris = this.triangles;
     const slot = this.offset + k;
-    const within = slot % FRAMES_PER_CHUNK;
-    return this.strainChunks[Math.floor(slot / FRAMES_PER_CHUNK)]!.subarray(within * tris, (within + 1) * tris);
+    const within = slot % this.perChunk;
+    return this.strainChunks[Math.floor(slot / this.perChunk)]!.subarray(within * tris, (within + 1) * tris);
   }
 
   /** Simulation step of kept frame `k`. */
@@ -182,10 +196,10 @@ export class FrameStore {
   }
 
   private enforceBudget(): void {
-    const chunkBytes = FRAMES_PER_CHUNK * (2 * this.n + this.triangles) * 4;
+    const chunkBytes = this.perChunk * (2 * this.n + this.triangles) * 4;
     // Always keep at least two chunks, however large a frame is.
     while (this.chunks.length > 2 && this.chunks.length * chunkBytes > this.budgetBytes) {
-      const drop = FRAMES_PER_CHUNK - this.offset;
+      const drop = this.perChunk - this.offset;
       this.chunks.shift();
       this.strainChunks.shift();
       this.offset = 0;

@@ -29,6 +29,7 @@ import { strainRange } from "./player/strain";
 import { StrainBar } from "./player/strainbar";
 import { View } from "./player/view";
 import { Camera, type CameraMode } from "./player/camera";
+import { PhaseTimes } from "./player/perf";
 import { Plots } from "./plots/plots";
 import { CompareMode } from "./compare/mode";
 import { isVariantFrame } from "./compare/runs";
@@ -96,6 +97,11 @@ class App {
   /** What the workspace file `sceneName` held when opened or last saved (null: not a workspace file). */
   sceneVersion: string | null = null;
   framesReceived = 0;
+  /** Animation frames that drew a frame other than the one drawn before (frames that reached the screen). */
+  framesShown = 0;
+  private lastShownStep = -1;
+  /** Main-thread time by phase (`player/perf.ts`), for the benchmark. */
+  readonly perf = new PhaseTimes();
   readonly frameTimes: number[] = [];
   private lastRaf = 0;
   private lastTick = 0;
@@ -455,6 +461,7 @@ class App {
 
   private onFrame(buffer: ArrayBuffer): void {
     if (!this.loaded) return;
+    const t0 = performance.now();
     this.framesReceived++;
     try {
       if (isVariantFrame(buffer)) {
@@ -464,6 +471,8 @@ class App {
       this.store.push(decodeFrame(buffer, this.loaded.n, this.loaded.triangles.length));
     } catch (err) {
       this.showProblems([String(err)], "A frame from the server could not be read");
+    } finally {
+      this.perf.add("message", t0);
     }
   }
 
@@ -871,6 +880,11 @@ class App {
     if (!this.drawing || k >= this.store.count) return;
     const paths = this.drawing.paths.map((p) => this.store.trail(k, p.particle, p.points));
     this.renderer.draw(this.store.positions(k), this.view, paths, this.strainFill(k), k);
+    const step = this.store.stepAt(k);
+    if (step !== this.lastShownStep) {
+      this.lastShownStep = step;
+      this.framesShown++;
+    }
   }
 
   /** Whether the run has reached the scene's duration: the newest frame is its last step. */
@@ -948,6 +962,7 @@ class App {
 
   /** The animation loop: playhead, drawing, controls, plots; records frame intervals. */
   loop = (now: number): void => {
+    const start = performance.now();
     if (this.lastRaf > 0) {
       this.frameTimes.push(now - this.lastRaf);
       if (this.frameTimes.length > FRAME_TIMES_KEPT) this.frameTimes.splice(0, this.frameTimes.length - FRAME_TIMES_KEPT);
@@ -962,20 +977,29 @@ class App {
       this.fit();
     }
     // Frames still arriving from the scene before an edit are not the new scene's run.
+    let t0 = performance.now();
     if (!this.editing()) this.camera.absorb(this.store, this.drawing?.radii ?? new Float32Array(0));
+    this.perf.add("absorb", t0);
+    t0 = performance.now();
     // A gesture in progress works in the view it started in.
     if (this.tools.gesture.kind === "none" && !comparing) this.camera.tick(this.shownPositions(), this.shownRadii(), dt);
+    this.perf.add("camera", t0);
+    t0 = performance.now();
     if (comparing) this.compare.draw(this.playback.index);
     else this.draw();
+    this.perf.add("draw", t0);
     // A film of the run ends with it.
     if (this.recorder && !this.playback.playing && this.finished()) void this.toggleWebm();
     if (!this.playback.playing || now - this.lastUiUpdate >= PLAYING_UI_MS) {
+      t0 = performance.now();
       this.lastUiUpdate = now;
       this.controls.update();
       this.strainBar.update(this.hasTriangles() && !this.editing(), this.strainRange());
       if (comparing) this.compare.update(now, this.playback.index);
       else this.plots.update(now, this.playback.index);
+      this.perf.add("ui", t0);
     }
+    this.perf.add("loop", start);
     requestAnimationFrame(this.loop);
   };
 
@@ -985,6 +1009,11 @@ class App {
     (window as unknown as { __fosssim: unknown }).__fosssim = {
       get frameTimes() { return app.frameTimes; },
       get framesReceived() { return app.framesReceived; },
+      /** Animation frames that drew a newer (or other) frame than the one before. */
+      get framesShown() { return app.framesShown; },
+      /** Main-thread ms and calls per phase since `resetPerf()` (player/perf.ts). */
+      get perf() { return app.perf.snapshot(); },
+      resetPerf: () => app.perf.reset(),
       get frames() { return app.store.count; },
       get playhead() { return app.playback.index; },
       get playing() { return app.playback.playing; },

@@ -71,3 +71,36 @@ describe("FrameStore", () => {
     expect(() => store.positions(0)).toThrow(/not stored/);
   });
 });
+
+describe("FrameStore chunks of large frames", () => {
+  it("holds fewer frames a chunk when frames are big: at most 16 MB, at least one frame", async () => {
+    const { framesPerChunk } = await import("../src/frames");
+    expect(framesPerChunk(2)).toBe(256);
+    expect(framesPerChunk(2 * 100_489)).toBe(20); // 0.8 MB frames
+    expect(framesPerChunk(2 * 100_489) * 4 * 2 * 100_489).toBeLessThanOrEqual(16 * 1024 * 1024);
+    expect(framesPerChunk(10_000_000)).toBe(1);
+  });
+
+  it("reads every frame back across chunks of a few frames, and drops whole old chunks to its budget", () => {
+    const n = 600_000; // 4.8 MB frames: 3 a chunk
+    const store = new FrameStore(40 * 1024 * 1024);
+    store.clear(n);
+    const xy = new Float32Array(2 * n);
+    for (let s = 0; s < 14; s++) {
+      xy[0] = s;
+      xy[2 * n - 1] = -s;
+      store.push({ step: s, t: s, kinetic: 0, potential: 0, momentumX: 0, momentumY: 0, xy, strain: new Float32Array(0) });
+    }
+    // 14 frames in chunks of 3: the budget (40 MB, 2.8 chunks of 14.4 MB) keeps the last two chunks.
+    expect(store.count).toBeLessThan(14);
+    expect(store.count).toBeGreaterThanOrEqual(5);
+    const first = store.stepAt(0);
+    for (let k = 0; k < store.count; k++) {
+      const p = store.positions(k);
+      expect(p.length).toBe(2 * n);
+      expect(p[0]).toBe(first + k);
+      expect(p[2 * n - 1]).toBe(-(first + k));
+    }
+    expect(store.stepAt(store.count - 1)).toBe(13);
+  });
+});

@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { CPU_RASTER_MIN_PRIMITIVES, PixelLayer, chooseRaster, clipSegment, isSoftwareRenderer, packColors, stripEdges } from "../src/player/raster";
+import { CPU_RASTER_MIN_PRIMITIVES, PixelLayer, chooseRaster, clipSegment, isSoftwareRenderer, over, packColors, stripEdges } from "../src/player/raster";
 
 const RED = packColors(new Float32Array([1, 0, 0]), 1)[0]!;
 /** Scene y up: with oy = h and s = 1, scene (x, y) is at pixel coordinates (x, h - y). */
@@ -207,5 +207,135 @@ describe("stripEdges", () => {
     expect(Array.from(stripEdges(4))).toEqual([0, 1, 1, 2, 2, 3]);
     expect(Array.from(stripEdges(1))).toEqual([]);
     expect(Array.from(stripEdges(0))).toEqual([]);
+  });
+});
+
+/** The discs as first written: every pixel of the box [c - reach, c + reach] rounded outwards. */
+function referenceDiscs(layer: PixelLayer, xy: Float32Array, radii: Float32Array, colors: Uint32Array, minRadiusPx: number, tf: { ox: number; oy: number; s: number }): void {
+  const { width: w, height: h, pixels } = layer;
+  for (let i = 0; i < radii.length; i++) {
+    const cx = tf.ox + xy[2 * i]! * tf.s;
+    const cy = tf.oy - xy[2 * i + 1]! * tf.s;
+    const reach = Math.max(radii[i]! * tf.s, minRadiusPx) + 0.5;
+    const xa = Math.max(0, Math.floor(cx - reach));
+    const xb = Math.min(w - 1, Math.ceil(cx + reach));
+    const ya = Math.max(0, Math.floor(cy - reach));
+    const yb = Math.min(h - 1, Math.ceil(cy + reach));
+    const c = colors[i]!;
+    for (let py = ya; py <= yb; py++) {
+      for (let px = xa; px <= xb; px++) {
+        const ddx = px + 0.5 - cx;
+        const ddy = py + 0.5 - cy;
+        const a = reach - Math.sqrt(ddx * ddx + ddy * ddy);
+        if (a <= 0) continue;
+        if (a >= 1) {
+          pixels[py * w + px] = c;
+          continue;
+        }
+        pixels[py * w + px] = over(c & 255, (c >>> 8) & 255, (c >>> 16) & 255, a, pixels[py * w + px]!);
+      }
+    }
+  }
+}
+
+describe("PixelLayer.discs, visiting only the pixels a disc can cover", () => {
+  it("gives the picture of the whole-box loop, pixel for pixel, for random discs of every size", () => {
+    let seed = 12345;
+    const rand = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+    const w = 40;
+    const h = 30;
+    const n = 400;
+    const xy = new Float32Array(2 * n);
+    const radii = new Float32Array(n);
+    const colors = new Uint32Array(n);
+    for (let i = 0; i < n; i++) {
+      xy[2 * i] = rand() * 46 - 3; // some past the edges
+      xy[2 * i + 1] = rand() * 36 - 3;
+      radii[i] = rand() < 0.7 ? rand() * 1.2 : rand() * 4;
+      colors[i] = (0xff000000 | Math.floor(rand() * 0xffffff)) >>> 0;
+    }
+    const tf = { ox: 0, oy: h, s: 1 };
+    const fast = new PixelLayer();
+    fast.resize(w, h);
+    fast.clear(0xffffffff);
+    fast.discs(xy, radii, colors, 0.75, tf);
+    const ref = new PixelLayer();
+    ref.resize(w, h);
+    ref.clear(0xffffffff);
+    referenceDiscs(ref, xy, radii, colors, 0.75, tf);
+    const differ = Array.from(fast.pixels).filter((p, k) => p !== ref.pixels[k]).length;
+    expect(differ).toBe(0);
+    expect(Array.from(fast.pixels).filter((p) => p !== 0xffffffff).length).toBeGreaterThan(300);
+  });
+});
+
+/** The lines as first written: every edge clipped (an array per edge), then stepped pixel by pixel. */
+function referenceLines(layer: PixelLayer, xy: Float32Array, edges: Uint32Array, colors: Uint32Array, tf: { ox: number; oy: number; s: number }): void {
+  const { width: w, height: h, pixels } = layer;
+  for (let e = 0; e < edges.length / 2; e++) {
+    const a = 2 * edges[2 * e]!;
+    const b = 2 * edges[2 * e + 1]!;
+    const x0 = tf.ox + xy[a]! * tf.s;
+    const y0 = tf.oy - xy[a + 1]! * tf.s;
+    const x1 = tf.ox + xy[b]! * tf.s;
+    const y1 = tf.oy - xy[b + 1]! * tf.s;
+    if (![x0, y0, x1, y1].every(Number.isFinite)) continue;
+    const clip = clipSegment(x0, y0, x1, y1, w, h);
+    if (!clip) continue;
+    const [t0, t1] = clip;
+    const dx = x1 - x0;
+    const dy = y1 - y0;
+    const len = Math.max(Math.abs(dx), Math.abs(dy));
+    const steps = Math.max(0, Math.ceil(len * (t1 - t0)));
+    const ix = len > 0 ? dx / len : 0;
+    const iy = len > 0 ? dy / len : 0;
+    let x = x0 + dx * t0;
+    let y = y0 + dy * t0;
+    for (let k = 0; k <= steps; k++) {
+      const px = Math.floor(x);
+      const py = Math.floor(y);
+      if (px >= 0 && px < w && py >= 0 && py < h) pixels[py * w + px] = colors[e]!;
+      x += ix;
+      y += iy;
+    }
+  }
+}
+
+describe("PixelLayer.lines, with edges wholly inside not clipped", () => {
+  it("gives the picture of clipping every edge, pixel for pixel: inside, across the sides, outside, not finite", () => {
+    let seed = 777;
+    const rand = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+    const w = 50;
+    const h = 40;
+    const n = 600;
+    const xy = new Float32Array(2 * n);
+    for (let i = 0; i < n; i++) {
+      xy[2 * i] = rand() * 70 - 10;
+      xy[2 * i + 1] = rand() * 60 - 10;
+    }
+    xy[10] = Number.NaN;
+    xy[13] = Infinity;
+    const m = 900;
+    const edges = new Uint32Array(2 * m);
+    const colors = new Uint32Array(m);
+    for (let e = 0; e < m; e++) {
+      const i = Math.floor(rand() * n);
+      // Mostly short edges (a cloth's), some long ones.
+      const j = rand() < 0.8 ? Math.min(n - 1, i + 1) : Math.floor(rand() * n);
+      edges[2 * e] = i;
+      edges[2 * e + 1] = j;
+      colors[e] = (0xff000000 | Math.floor(rand() * 0xffffff)) >>> 0;
+    }
+    edges[0] = 5; // the NaN and infinite particles' edges
+    edges[2] = 6;
+    const tf = { ox: 0, oy: h, s: 1 };
+    const fast = new PixelLayer();
+    fast.resize(w, h);
+    fast.lines(xy, edges, colors, tf);
+    const ref = new PixelLayer();
+    ref.resize(w, h);
+    referenceLines(ref, xy, edges, colors, tf);
+    expect(Array.from(fast.pixels).filter((p, k) => p !== ref.pixels[k]).length).toBe(0);
+    expect(lit(fast).length).toBeGreaterThan(500);
   });
 });

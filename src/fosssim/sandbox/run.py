@@ -173,7 +173,7 @@ class SandboxRun:
         return frames
 
     def _frame_bytes(self) -> int:
-        return P.FRAME_HEADER_BYTES + 8 * self.n + 4 * len(self.triangles)
+        return P.positions_frame_bytes(self.n, len(self.triangles))
 
     def take_output(self) -> str:
         out, self.output = "".join(self.output), []

@@ -24,7 +24,8 @@ from fosssim.kinds.rigid.scene import RigidScene
 from fosssim.scene import Scene
 
 __all__ = [
-    "WS_PATH", "FRAME_KIND_POSITIONS", "FRAME_KIND_FLUID", "FLUID_LAYERS", "FRAME_KIND_RIGID",
+    "WS_PATH", "FRAME_KIND_POSITIONS", "FRAME_KIND_POSITIONS_Q16", "Q16_MIN_PARTICLES",
+    "Q16_BOX_BYTES", "FRAME_KIND_FLUID", "FLUID_LAYERS", "FRAME_KIND_RIGID",
     "RigidBodyGeometry", "RigidLoadedMessage", "RigidSceneResponse", "RigidParseResponse",
     "FRAME_HEADER_FORMAT", "FRAME_HEADER_BYTES",
     "FRAME_OFFSETS", "STEPS_PER_FRAME_MAX", "RATE_MIN", "RATE_MAX", "RATE_DEFAULT",
@@ -46,7 +47,7 @@ __all__ = [
     "StudyRequestMessage", "StudyCancelMessage", "StudyProgressMessage", "StudyPoint",
     "StudyConvergence", "StudyStability", "StudyResultMessage", "STUDY_LEVELS_MAX",
     "STUDY_INTEGRATORS_MAX",
-    "pack_frame_header",
+    "pack_frame_header", "positions_frame_bytes",
     "FRAME_KIND_VARIANT", "VARIANT_PREFIX_FORMAT", "VARIANT_PREFIX_BYTES", "COMPARE_MIN",
     "COMPARE_MAX", "COMPARE_DT_RATIO_MAX", "Variant", "CompareMessage", "CompareEndMessage",
     "VariantInfo", "CompareLoadedMessage", "VariantFailedMessage", "CompareEndedMessage",
@@ -66,6 +67,17 @@ WS_PATH = "/ws"
 # float32 strain[T] right after the positions, at byte 48 + 8N: each triangle's
 # principal strain (``fosssim.forces.elastic_cst.triangle_strain``).
 FRAME_KIND_POSITIONS = 1
+# Scenes of Q16_MIN_PARTICLES particles or more send their positions as 16-bit fractions of
+# the frame's bounding box instead (half the bytes: a browser receives a WebSocket message of
+# 0.8 MB, a 100,000-particle frame, at a fraction of the rate of one of 0.4 MB): the same
+# 48-byte header with kind FRAME_KIND_POSITIONS_Q16, then float64 x0, y0, sx, sy
+# (Q16_BOX_BYTES), then uint16 q[2N], the position of particle i being
+# (x0 + q[2i] sx, y0 + q[2i+1] sy): within half a step (s = extent / 65535) of the float64
+# state, 1/130,000 of the box. Strain (float32 T) follows at byte 48 + 32 + 4N.
+FRAME_KIND_POSITIONS_Q16 = 5
+Q16_MIN_PARTICLES = 32_768
+Q16_BOX_FORMAT = "<dddd"
+Q16_BOX_BYTES = 32
 FRAME_KIND_FLUID = 2   # stable fluids: the header, then float32 layers (kinds/fluids/frames.py)
 # FRAME_KIND_RIGID (4, imported above): rigid bodies: the header, float64 energies and angular
 # momentum, float32 per body (X, theta, V, omega), then the contacts (kinds/rigid/frames.py)
@@ -77,6 +89,7 @@ FRAME_OFFSETS = {
     "momentum_x": 32, "momentum_y": 40, "positions": 48,
 }
 assert FRAME_HEADER_BYTES == 48 == FRAME_OFFSETS["positions"]
+assert struct.calcsize(Q16_BOX_FORMAT) == Q16_BOX_BYTES
 
 # Compare runs: a frame of variant k is an 8-byte prefix, uint32 FRAME_KIND_VARIANT and
 # uint32 k, then the whole frame of that run as above (its own 48-byte header, positions,
@@ -104,10 +117,18 @@ MESH_SIDES = ("left", "right", "top", "bottom")
 
 
 def pack_frame_header(step: int, t: float, kinetic: float, potential: float,
-                      momentum_x: float, momentum_y: float) -> bytes:
-    """The 48-byte header of a positions frame."""
-    return struct.pack(FRAME_HEADER_FORMAT, FRAME_KIND_POSITIONS, step, t, kinetic, potential,
+                      momentum_x: float, momentum_y: float,
+                      kind: int = FRAME_KIND_POSITIONS) -> bytes:
+    """The 48-byte header of a positions frame (``kind``: FRAME_KIND_POSITIONS or _Q16)."""
+    return struct.pack(FRAME_HEADER_FORMAT, kind, step, t, kinetic, potential,
                        momentum_x, momentum_y)
+
+
+def positions_frame_bytes(n: int, triangles: int = 0) -> int:
+    """Bytes of a positions frame of ``n`` particles and ``triangles`` strain values, as
+    the steppers write it: float32 positions, or 16-bit ones from Q16_MIN_PARTICLES on."""
+    positions = Q16_BOX_BYTES + 4 * n if n >= Q16_MIN_PARTICLES else 8 * n
+    return FRAME_HEADER_BYTES + positions + 4 * triangles
 
 
 def pack_variant_prefix(variant: int) -> bytes:
@@ -851,6 +872,9 @@ SCHEMA_CONSTANTS: dict[str, Any] = {
     "COMPARE_DT_RATIO_MAX": COMPARE_DT_RATIO_MAX,
     "WS_PATH": WS_PATH,
     "FRAME_KIND_POSITIONS": FRAME_KIND_POSITIONS,
+    "FRAME_KIND_POSITIONS_Q16": FRAME_KIND_POSITIONS_Q16,
+    "Q16_MIN_PARTICLES": Q16_MIN_PARTICLES,
+    "Q16_BOX_BYTES": Q16_BOX_BYTES,
     "FRAME_KIND_FLUID": FRAME_KIND_FLUID,
     "FRAME_KIND_RIGID": FRAME_KIND_RIGID,
     "FLUID_LAYERS": list(FLUID_LAYERS),

@@ -7,6 +7,7 @@ worker). ``fosssim.sandbox.run.SandboxRun`` is the same interface over a worker.
 
 from __future__ import annotations
 
+import struct
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
@@ -19,9 +20,45 @@ from fosssim.simulation import Simulation
 if TYPE_CHECKING:
     from fosssim.catalogue import Catalogue
 
-__all__ = ["Stepper", "LocalStepper", "SimulationFailed"]
+__all__ = ["Stepper", "LocalStepper", "SimulationFailed", "encode_q16", "decode_q16"]
 
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
+def encode_q16(x: np.ndarray) -> bytes:
+    """Positions ``x`` ((N, 2), or flat (2N,) as the simulation keeps them) as a
+    FRAME_KIND_POSITIONS_Q16 payload: float64 x0, y0, sx, sy,
+    then uint16 q (N, 2) with ``x ~ (x0, y0) + q * (sx, sy)`` (round to nearest: error at most
+    s / 2 per coordinate, s = extent / 65535; 1 where the extent is 0).
+
+    The positions are finite here: the stepper stops a state that is not (``step_once``).
+    Each coordinate is worked on as one strided column: numpy's reductions and broadcasts
+    over an inner axis of length 2 are ten times slower (10 ms against 1 ms at N = 100,000)."""
+    x = x.reshape(-1, 2)
+    n = len(x)
+    q = np.empty((n, 2))
+    box: list[float] = []
+    steps: list[float] = []
+    for c in range(2):
+        col = x[:, c]
+        lo = float(col.min()) if n else 0.0
+        hi = float(col.max()) if n else 0.0
+        step = (hi - lo) / 65535.0 if hi > lo else 1.0
+        np.subtract(col, lo, out=q[:, c])
+        np.divide(q[:, c], step, out=q[:, c])
+        box.append(lo)
+        steps.append(step)
+    np.rint(q, out=q)
+    # Round-off in (x - lo) / step may land a hair past 65535: the box's far side.
+    np.clip(q, 0.0, 65535.0, out=q)
+    return struct.pack(P.Q16_BOX_FORMAT, *box, *steps) + q.astype("<u2").tobytes()
+
+
+def decode_q16(payload: bytes, n: int, offset: int = 0) -> np.ndarray:
+    """The positions (N, 2), float64, of a Q16 payload at ``offset`` (see :func:`encode_q16`)."""
+    x0, y0, sx, sy = struct.unpack_from(P.Q16_BOX_FORMAT, payload, offset)
+    q = np.frombuffer(payload, dtype="<u2", count=2 * n, offset=offset + P.Q16_BOX_BYTES)
+    return q.reshape(n, 2) * np.array([sx, sy]) + np.array([x0, y0])
 
 
 class SimulationFailed(RuntimeError):
@@ -77,9 +114,11 @@ class LocalStepper:
 
     def _frame(self, sim: Simulation) -> bytes:
         p = sim.momentum()
+        q16 = self.n >= P.Q16_MIN_PARTICLES
         head = P.pack_frame_header(sim.step_index, sim.t, sim.kinetic_energy(),
-                                   sim.potential_energy(), float(p[0]), float(p[1]))
-        out = head + sim.x.astype("<f4").tobytes()
+                                   sim.potential_energy(), float(p[0]), float(p[1]),
+                                   P.FRAME_KIND_POSITIONS_Q16 if q16 else P.FRAME_KIND_POSITIONS)
+        out = head + (encode_q16(sim.x) if q16 else sim.x.astype("<f4").tobytes())
         if self.triangles:  # the page colours each triangle by its strain
             out += triangle_strain(sim.system, sim.x)[1].astype("<f4").tobytes()
         return out

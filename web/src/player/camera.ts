@@ -12,7 +12,11 @@
  * asked for.
  *
  * The bounding box of the run is kept incrementally: each frame is read once,
- * when it arrives (a min/max over its 2N floats).
+ * when it arrives (a min/max over its 2N floats). The shown frame's own box is
+ * computed only when the mode needs it, and once per frame: a paused player,
+ * or one whose frame did not change since the last animation frame, reads no
+ * positions at all (frames are never rewritten in place: the store's frames
+ * and the draft's positions are new arrays when they change).
  */
 
 import type { Viewport } from "../protocol";
@@ -59,6 +63,8 @@ export class Camera {
   /** The view's half-size when follow mode started: it zooms out, never in, from there. */
   private followHalf = 0;
   private fresh = true;
+  /** The box of the positions last measured, and which array (memory, offset, length) and radii it was of. */
+  private shownCache: { buffer: ArrayBufferLike; offset: number; length: number; radii: ArrayLike<number>; box: Bounds } | null = null;
 
   constructor(private readonly view: View) {
     this.userMoves = view.userMoves;
@@ -123,7 +129,8 @@ export class Camera {
     // Very large scenes: read a sample of the new frames, always the newest.
     const stride = floats > READ_BUDGET ? Math.ceil(floats / READ_BUDGET) : 1;
     for (let k = store.count - 1; k >= first; k -= stride) extendByDiscs(this.run, store.positions(k), radii);
-    if (first < store.count) extendByDiscs(this.run, store.positions(first), radii);
+    // The oldest new frame too, when the stride stepped over it (read once, not twice).
+    if ((store.count - 1 - first) % stride !== 0) extendByDiscs(this.run, store.positions(first), radii);
     for (const [x, y] of this.halfplanePoints) extendByPoint(this.run, x, y);
     this.seen = total;
   }
@@ -142,7 +149,6 @@ export class Camera {
     }
     if (this.manual) return;
     const aspect = this.view.width / this.view.height;
-    const frame = extendByDiscs(emptyBounds(), shown, radii);
     if (this.fresh) {
       // The first view of a scene: no easing.
       this.fresh = false;
@@ -154,11 +160,12 @@ export class Camera {
     if (this.mode === "run") {
       const box = this.boxNow(shown, radii);
       if (!shows(now, aspect, box)) this.target = this.runView(box, GROW_MARGIN);
-    } else if (!isEmpty(frame)) {
-      const fitted = viewOfBounds(frame, aspect, FOLLOW_MARGIN);
+    } else if (!isEmpty(this.shownBox(shown, radii))) {
+      const fitted = viewOfBounds(this.shownBox(shown, radii), aspect, FOLLOW_MARGIN);
       this.target = { cx: fitted.cx, cy: fitted.cy, half: Math.max(fitted.half, this.followHalf) };
     }
     if (!this.target) return;
+    const frame = this.shownBox(shown, radii);
     const k = 1 - Math.exp(-Math.max(0, dtMs) / EASE_MS);
     const next = {
       cx: now.cx + (this.target.cx - now.cx) * k,
@@ -180,10 +187,22 @@ export class Camera {
     return { cx: this.view.cx, cy: this.view.cy, half: this.view.half };
   }
 
+  /**
+   * The box of the discs at `shown` (2N) with `radii` (N): measured once per
+   * array, then reused while the same frame is shown (the returned box is shared: copy it to change it).
+   */
+  private shownBox(shown: Float32Array, radii: ArrayLike<number>): Bounds {
+    const c = this.shownCache;
+    if (c && c.buffer === shown.buffer && c.offset === shown.byteOffset && c.length === shown.length && c.radii === radii) return c.box;
+    const box = extendByDiscs(emptyBounds(), shown, radii);
+    this.shownCache = { buffer: shown.buffer, offset: shown.byteOffset, length: shown.length, radii, box };
+    return box;
+  }
+
   /** The run's box, or the shown positions' before any frame is taken in. */
   private boxNow(shown: Float32Array, radii: Float32Array): Bounds {
     if (!isEmpty(this.run)) return this.run;
-    const b = extendByDiscs(emptyBounds(), shown, radii);
+    const b = { ...this.shownBox(shown, radii) };
     for (const [x, y] of this.halfplanePoints) extendByPoint(b, x, y);
     return b;
   }

@@ -44,34 +44,50 @@ export function packColors(rgb: Float32Array, count: number): Uint32Array<ArrayB
  * (Liang-Barsky): the parameter range [t0, t1] inside, or null when none is.
  */
 export function clipSegment(x0: number, y0: number, x1: number, y1: number, w: number, h: number): [number, number] | null {
+  return clipInto(x0, y0, x1, y1, w, h, CLIP) ? [CLIP[0]!, CLIP[1]!] : null;
+}
+
+/** Where `clipInto` leaves its answer when `clipSegment` asks. */
+const CLIP = new Float64Array(2);
+
+/**
+ * `clipSegment` without allocating: the range goes into `out[0], out[1]`;
+ * false when no part of the segment is inside. (Called once per edge of a
+ * frame: 200,000 times for a big cloth, where arrays made per call would be
+ * most of the work and of the garbage.)
+ */
+function clipInto(x0: number, y0: number, x1: number, y1: number, w: number, h: number, out: Float64Array): boolean {
   let t0 = 0;
   let t1 = 1;
   const dx = x1 - x0;
   const dy = y1 - y0;
-  // Each pair: p * t <= q keeps the point inside one of the four sides.
-  const sides: [number, number][] = [[-dx, x0], [dx, w - x0], [-dy, y0], [dy, h - y0]];
-  for (const [p, q] of sides) {
+  // Each side: p * t <= q keeps the point inside it (left, right, top, bottom).
+  for (let side = 0; side < 4; side++) {
+    const p = side === 0 ? -dx : side === 1 ? dx : side === 2 ? -dy : dy;
+    const q = side === 0 ? x0 : side === 1 ? w - x0 : side === 2 ? y0 : h - y0;
     if (p === 0) {
-      if (q < 0) return null;
+      if (q < 0) return false;
       continue;
     }
     const t = q / p;
     if (p < 0) {
-      if (t > t1) return null;
+      if (t > t1) return false;
       if (t > t0) t0 = t;
     } else {
-      if (t < t0) return null;
+      if (t < t0) return false;
       if (t < t1) t1 = t;
     }
   }
-  return [t0, t1];
+  out[0] = t0;
+  out[1] = t1;
+  return true;
 }
 
 /**
  * Premultiplied "over" of opaque colour (r, g, b) at coverage `a` in (0, 1)
  * on packed pixel `dst`: out = colour * a + dst * (1 - a), alpha included.
  */
-function over(r: number, g: number, b: number, a: number, dst: number): number {
+export function over(r: number, g: number, b: number, a: number, dst: number): number {
   const k = 1 - a;
   const or = (r * a + (dst & 255) * k + 0.5) | 0;
   const og = (g * a + ((dst >>> 8) & 255) * k + 0.5) | 0;
@@ -86,6 +102,11 @@ function over(r: number, g: number, b: number, a: number, dst: number): number {
  */
 export const LINE_SNAP_PX = 1 / 32;
 
+/** The memory of `a` as int32 (the same bits). */
+function asInt32(a: Uint32Array): Int32Array {
+  return new Int32Array(a.buffer, a.byteOffset, a.length);
+}
+
 export class PixelLayer {
   width = 0;
   height = 0;
@@ -93,6 +114,8 @@ export class PixelLayer {
   pixels = new Uint32Array(0);
   /** The same memory as bytes, for texture upload. */
   bytes = new Uint8Array(0);
+  /** A clipped edge's parameter range (scratch, reused by every edge). */
+  private readonly clip = new Float64Array(2);
 
   resize(width: number, height: number): void {
     if (width === this.width && height === this.height) return;
@@ -112,8 +135,11 @@ export class PixelLayer {
    * scene positions, `colors` (E) packed opaque colours.
    */
   lines(xy: Float32Array, edges: Uint32Array, colors: Uint32Array, tf: PixelTransform): void {
-    const { width: w, height: h, pixels } = this;
+    const { width: w, height: h } = this;
+    const pixels = asInt32(this.pixels); // see `discs`
+    const cols = asInt32(colors);
     const { ox, oy, s } = tf;
+    const clip = this.clip;
     for (let e = 0, m = edges.length >> 1; e < m; e++) {
       const a = edges[2 * e]! << 1;
       const b = edges[2 * e + 1]! << 1;
@@ -121,14 +147,19 @@ export class PixelLayer {
       const y0 = oy - xy[a + 1]! * s;
       const x1 = ox + xy[b]! * s;
       const y1 = oy - xy[b + 1]! * s;
-      // Cheap rejection first: most edges of a large scene are wholly inside or outside.
-      if ((x0 < 0 && x1 < 0) || (y0 < 0 && y1 < 0) || (x0 >= w && x1 >= w) || (y0 >= h && y1 >= h)) continue;
-      if (!(Number.isFinite(x0) && Number.isFinite(y0) && Number.isFinite(x1) && Number.isFinite(y1))) continue;
+      let t0 = 0;
+      let t1 = 1;
+      // Most edges of a large scene are wholly inside (no clipping: the range is [0, 1],
+      // and the comparisons are false for NaN, so both ends are finite) or wholly outside.
+      if (!(x0 >= 0 && x0 < w && y0 >= 0 && y0 < h && x1 >= 0 && x1 < w && y1 >= 0 && y1 < h)) {
+        if ((x0 < 0 && x1 < 0) || (y0 < 0 && y1 < 0) || (x0 >= w && x1 >= w) || (y0 >= h && y1 >= h)) continue;
+        if (!(Number.isFinite(x0) && Number.isFinite(y0) && Number.isFinite(x1) && Number.isFinite(y1))) continue;
+        if (!clipInto(x0, y0, x1, y1, w, h, clip)) continue;
+        t0 = clip[0]!;
+        t1 = clip[1]!;
+      }
       const dx = x1 - x0;
       const dy = y1 - y0;
-      const clip = clipSegment(x0, y0, x1, y1, w, h);
-      if (!clip) continue;
-      const [t0, t1] = clip;
       // Step one pixel along the major axis through pixel centres (DDA).
       const len = Math.max(Math.abs(dx), Math.abs(dy));
       const steps = Math.max(0, Math.ceil(len * (t1 - t0)));
@@ -136,7 +167,7 @@ export class PixelLayer {
       const iy = len > 0 ? dy / len : 0;
       let x = x0 + dx * t0;
       let y = y0 + dy * t0;
-      const c = colors[e]!;
+      const c = cols[e]!;
       for (let k = 0; k <= steps; k++) {
         const px = Math.floor(x);
         const py = Math.floor(y);
@@ -153,33 +184,52 @@ export class PixelLayer {
    * `minRadiusPx` device pixels, `colors` (N) packed opaque colours.
    */
   discs(xy: Float32Array, radii: Float32Array, colors: Uint32Array, minRadiusPx: number, tf: PixelTransform): void {
-    const { width: w, height: h, pixels } = this;
+    const { width: w, height: h } = this;
+    // The same memory as int32: packed pixels with alpha 255 are past 2^31 as uint32, which
+    // V8 then handles as doubles; as int32 they stay integers (a quarter of the time here).
+    const pixels = asInt32(this.pixels);
+    const cols = asInt32(colors);
     const { ox, oy, s } = tf;
     for (let i = 0, n = radii.length; i < n; i++) {
       const cx = ox + xy[2 * i]! * s;
       const cy = oy - xy[2 * i + 1]! * s;
       const reach = Math.max(radii[i]! * s, minRadiusPx) + 0.5; // coverage is 0 past r + 1/2
-      const xa = Math.max(0, Math.floor(cx - reach));
-      const xb = Math.min(w - 1, Math.ceil(cx + reach));
-      const ya = Math.max(0, Math.floor(cy - reach));
-      const yb = Math.min(h - 1, Math.ceil(cy + reach));
+      // Only pixels whose centre p + 1/2 is within `reach` on each axis can be covered:
+      // cx - reach < px + 1/2 < cx + reach. (A disc a pixel across visits 4 to 9 pixels,
+      // not the 16 to 25 of the box [cx - reach, cx + reach] rounded outwards.)
+      const xa = Math.max(0, Math.floor(cx - reach - 0.5) + 1);
+      const xb = Math.min(w - 1, Math.ceil(cx + reach - 0.5) - 1);
+      const ya = Math.max(0, Math.floor(cy - reach - 0.5) + 1);
+      const yb = Math.min(h - 1, Math.ceil(cy + reach - 0.5) - 1);
       if (xa > xb || ya > yb) continue; // off the picture, or not a finite position
-      const c = colors[i]!;
+      const c = cols[i]!;
       const cr = c & 255;
-      const cg = (c >>> 8) & 255;
-      const cb = (c >>> 16) & 255;
+      const cg = (c >> 8) & 255;
+      const cb = (c >> 16) & 255;
+      const reach2 = reach * reach;
       for (let py = ya; py <= yb; py++) {
         const ddy = py + 0.5 - cy;
         const row = py * w;
         for (let px = xa; px <= xb; px++) {
           const ddx = px + 0.5 - cx;
-          const a = reach - Math.sqrt(ddx * ddx + ddy * ddy);
+          const d2 = ddx * ddx + ddy * ddy;
+          // Outside the disc's reach the coverage is 0: no square root needed (most of the
+          // box of a disc a pixel or two across).
+          if (d2 >= reach2) continue;
+          const a = reach - Math.sqrt(d2);
           if (a <= 0) continue;
           if (a >= 1) {
             pixels[row + px] = c;
             continue;
           }
-          pixels[row + px] = over(cr, cg, cb, a, pixels[row + px]!);
+          // `over`, inline and in int32 (a call per pixel and its uint32 result cost a third).
+          const dst = pixels[row + px]!;
+          const k = 1 - a;
+          const or = (cr * a + (dst & 255) * k + 0.5) | 0;
+          const og = (cg * a + ((dst >> 8) & 255) * k + 0.5) | 0;
+          const ob = (cb * a + ((dst >> 16) & 255) * k + 0.5) | 0;
+          const oa = (255 * a + (dst >>> 24) * k + 0.5) | 0;
+          pixels[row + px] = (oa << 24) | (ob << 16) | (og << 8) | or;
         }
       }
     }
