@@ -297,11 +297,14 @@ from fosssim.simulation import Simulation
 from fosssim.system import System
 sys.path.insert(0, sys.argv[2])  # bench/: the collision benchmark's gas
 from bench_collisions import gas_in_a_box
-x, m, fixed, edges, l0 = cloth_arrays(int(sys.argv[1]))
-k = len(edges)
-cloth = System.from_arrays(x, 0 * x, m, fixed=fixed, edges=edges, forces=[
-    (SpringForce, {"edge": np.arange(k), "k": np.full(k, 500.0), "l0": l0, "b": np.zeros(k)}),
-    (SimpleGravity, {"fx": [0.0], "fy": [-9.81]})])
+def cloth_system(g):
+    x, m, fixed, edges, l0 = cloth_arrays(g)
+    k = len(edges)
+    return System.from_arrays(x, 0 * x, m, fixed=fixed, edges=edges, forces=[
+        (SpringForce, {"edge": np.arange(k), "k": np.full(k, 500.0), "l0": l0, "b": np.zeros(k)}),
+        (SimpleGravity, {"fx": [0.0], "fy": [-9.81]})])
+cloth = cloth_system(int(sys.argv[1]))
+small = cloth_system(20)  # the implicit step's (800 unknowns: the sparse path), any argv[1]
 i, j = np.triu_indices(300, 1)
 xs = np.random.default_rng(0).normal(size=600)
 nbody = System.from_arrays(xs, 0 * xs, np.ones(300), forces=[
@@ -313,7 +316,7 @@ def steps():
     a = symplectic_euler(cloth, cloth.x0, cloth.v0, 1e-3)  # fused
     b = explicit_euler(cloth, cloth.x0, cloth.v0, 1e-3)    # spring kernel, general path
     c = symplectic_euler(nbody, xs, 0 * xs, 1e-3)          # all-pairs kernel
-    d = linearized_implicit_euler(cloth, cloth.x0, cloth.v0, 1e-3)  # spring Hessians
+    d = linearized_implicit_euler(small, small.x0, small.v0, 1e-3)  # spring Hessians
     for gas in gases:  # collision kernels: grid, continuous-time, hybrid with its penalty
         gas.step()
 t = time.perf_counter(); steps(); first = time.perf_counter() - t
