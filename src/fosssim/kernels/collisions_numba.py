@@ -94,7 +94,8 @@ def _grow_to(buf: IntArray, rows: int) -> IntArray:
 
 @_jit
 def _sort_small(a: IntArray, n: int) -> None:
-    """Insertion sort of a[:n] in place (the per-particle lists are short)."""
+    """Insertion sort of a[:n] in place (short lists: a particle's pairs, a polynomial's
+    roots; compiled once for each array type it is given)."""
     for k in range(1, n):
         x = a[k]
         j = k - 1
@@ -460,19 +461,8 @@ def _real_roots(c: FloatArray, n: int, roots: FloatArray, work: FloatArray) -> i
         if abs(z[q].imag) < _IMAG_TOL:
             roots[cnt] = _polish(work, m, dc, z[q].real)
             cnt += 1
-    _sort_floats(roots, cnt)
+    _sort_small(roots, cnt)
     return cnt
-
-
-@_jit
-def _sort_floats(a: FloatArray, n: int) -> None:
-    for k in range(1, n):
-        x = a[k]
-        j = k - 1
-        while j >= 0 and a[j] > x:
-            a[j + 1] = a[j]
-            j -= 1
-        a[j + 1] = x
 
 
 @_jit
