@@ -67,9 +67,19 @@ def type_code(page: Any, source: str) -> None:
 
 def check(page: Any) -> None:
     """Press Check: while the check runs the button is disabled and says so."""
+    # The button's busy state is recorded as it changes: a check that fails at once can be
+    # answered before a read after the click would run.
+    page.evaluate("""() => { const b = document.querySelector('#exercise-check');
+        window.__busy = null;
+        new MutationObserver((_, obs) => {
+            if (!b.disabled) return;
+            window.__busy = { disabled: b.disabled, text: b.textContent,
+                              checking: window.__fosssim.exercises.checking };
+            obs.disconnect();
+        }).observe(b, { attributes: true, childList: true, subtree: true, characterData: true }); }""")
     page.click("#exercise-check")
-    busy = page.evaluate("""() => { const b = document.querySelector('#exercise-check');
-        return { disabled: b.disabled, text: b.textContent, checking: window.__fosssim.exercises.checking }; }""")
+    page.wait_for_function("window.__busy !== null", timeout=10_000)
+    busy = page.evaluate("window.__busy")
     assert busy["disabled"] and busy["checking"] and "Checking" in busy["text"], busy
     page.wait_for_function(f"!{EX}.checking", timeout=SLOW)
     assert not page.eval_on_selector("#exercise-check", "b => b.disabled")

@@ -403,7 +403,10 @@ class App {
         }
         // The server stops by itself at the end of the scene's duration; other
         // `state`s (after load, pause) answer the page's own requests.
-        if (!m.playing && this.loaded && m.step >= this.loaded.num_steps && this.playback.following) this.playback.playing = false;
+        // A `state` sent before the server took a load the page has sent ends the previous
+        // scene's run: it must not stop the new scene from playing.
+        if (!m.playing && this.loaded && !this.pendingLoad && this.loadTimer === null
+            && m.step >= this.loaded.num_steps && this.playback.following) this.playback.playing = false;
         if (!m.playing && this.codeFailed) this.playback.playing = false;
         this.codeFailed = false;
         break;
