@@ -38,6 +38,9 @@ if ((${#missing[@]})); then
 fi
 
 "$PY" -m pip install -q -e '.[test]'
+# Fill the compiled kernels' disk cache once, before the tests: otherwise the first test
+# process of each kind compiles them (about a minute, cold) while browser tests run beside it.
+"$PY" -c "from fosssim import kernels; kernels.warm()"
 
 # The course's reference trajectories live beside the project when they are available.
 if [[ -z "${FOSSSIM_ORACLE_DIR:-}" && -d ../shared/oracle ]]; then

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from playwright.sync_api import TimeoutError as PlaywrightTimeout
 import pytest
 
 from e2e.harness import Server, decode_png
@@ -445,7 +446,15 @@ def test_plot_ticks_are_distinct_hover_shows_values_and_a_plot_can_be_enlarged(p
         page.screenshot(path=str(shots / f"plots-{name}.png"))
     # Not hovered, the legend gives the values at the playhead...
     page.click("#play")  # pause
-    page.wait_for_timeout(300)
+    # The legend follows the playhead on the page's next refresh of the plots (later on a
+    # loaded machine, and frames sent before the pause may still move the playhead).
+    legend_time = """() => { const v = document.querySelector('#plot-energy .u-legend .u-value');
+        const t = window.__fosssim.t;
+        return v !== null && Math.abs(parseFloat(v.textContent) - t) < 1e-3 * Math.max(1, t); }"""
+    try:
+        page.wait_for_function(legend_time, timeout=10_000)
+    except PlaywrightTimeout:  # the assertion below says what the legend showed
+        pass
     at_playhead = page.locator("#plot-energy .u-legend .u-value").all_inner_texts()
     t_now = page.evaluate("window.__fosssim.t")
     assert abs(float(at_playhead[0]) - t_now) < 1e-3 * max(1, t_now), (at_playhead, t_now)
