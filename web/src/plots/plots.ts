@@ -182,9 +182,11 @@ export class Plots {
     if (moved) this.placeLines();
     // Not hovered, the legend gives the values at the playhead.
     const k = t === null ? null : Math.min(playheadIndex, s.count - 1);
-    if (k !== this.legendAt && !this.hovered) {
+    // A playhead on a frame the plots do not hold yet (their data is refreshed every
+    // REFRESH_MS) waits for that refresh: marking it done before left the legend stale.
+    if (k !== this.legendAt && !this.hovered && (k === null || k < this.lastCount)) {
       this.legendAt = k;
-      if (k !== null && k < this.lastCount) for (const p of [this.energy, this.momentum]) p.setLegend({ idx: k });
+      if (k !== null) for (const p of [this.energy, this.momentum]) p.setLegend({ idx: k });
     }
   }
 }
