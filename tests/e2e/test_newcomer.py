@@ -446,18 +446,25 @@ def test_plot_ticks_are_distinct_hover_shows_values_and_a_plot_can_be_enlarged(p
         page.screenshot(path=str(shots / f"plots-{name}.png"))
     # Not hovered, the legend gives the values at the playhead...
     page.click("#play")  # pause
+    # Frames the server sent before it read the pause still arrive, and the playhead follows
+    # them: wait until none came for half a second.
+    page.wait_for_function("""() => { const f = window.__fosssim.frames, now = performance.now();
+        const w = window.__settle ?? (window.__settle = { f, since: now });
+        if (w.f !== f) { w.f = f; w.since = now; }
+        return now - w.since > 500; }""", timeout=10_000)
     # The legend follows the playhead on the page's next refresh of the plots (later on a
-    # loaded machine, and frames sent before the pause may still move the playhead).
-    legend_time = """() => { const v = document.querySelector('#plot-energy .u-legend .u-value');
-        const t = window.__fosssim.t;
-        return v !== null && Math.abs(parseFloat(v.textContent) - t) < 1e-3 * Math.max(1, t); }"""
+    # loaded machine). Both are read at once, so that they are of the same moment.
+    legend_and_time = """() => { const v = document.querySelector('#plot-energy .u-legend .u-value');
+        return { legend: v === null ? null : v.textContent, t: window.__fosssim.t }; }"""
+    legend_time = f"""() => {{ const r = ({legend_and_time})();
+        return r.legend !== null && Math.abs(parseFloat(r.legend) - r.t) < 1e-3 * Math.max(1, r.t); }}"""
     try:
         page.wait_for_function(legend_time, timeout=10_000)
     except PlaywrightTimeout:  # the assertion below says what the legend showed
         pass
-    at_playhead = page.locator("#plot-energy .u-legend .u-value").all_inner_texts()
-    t_now = page.evaluate("window.__fosssim.t")
-    assert abs(float(at_playhead[0]) - t_now) < 1e-3 * max(1, t_now), (at_playhead, t_now)
+    shown = page.evaluate(legend_and_time)
+    t_now = shown["t"]
+    assert abs(float(shown["legend"]) - t_now) < 1e-3 * max(1, t_now), shown
     # ...and hovering a plot shows the values at that time.
     over = page.locator("#plot-energy .u-over")
     box = over.bounding_box()
