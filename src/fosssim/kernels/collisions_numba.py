@@ -281,6 +281,51 @@ def _grid_params(p_lo: FloatArray, p_hi: FloatArray, e_lo: FloatArray, e_hi: Flo
 
 
 @_jit
+def _push(buf: IntArray, used: int, value: int) -> tuple[IntArray, int]:
+    """``buf`` with ``value`` in row ``used`` (grown when full), and ``used + 1``."""
+    buf = _grow(buf, used)
+    buf[used] = value
+    return buf, used + 1
+
+
+@_jit
+def _overlapping(i: int, p_lo: FloatArray, p_hi: FloatArray, pr: IntArray, big: bool,
+                 o_lo: FloatArray, o_hi: FloatArray, orows: IntArray, start: IntArray,
+                 members: IntArray, bigs: IntArray, above: bool, ny: int,
+                 found: IntArray) -> tuple[IntArray, int]:
+    """The boxes of another set (``o_lo``/``o_hi``, their cell ranges ``orows``, gridded as
+    ``start``/``members`` but for ``bigs``) that overlap particle i's box, each once, into
+    ``found`` (unsorted); with ``above`` the other set is the particles and only j > i count.
+    ``big``: i's box is too big for the grid (tested against everything). Returns
+    ``found`` (maybe grown) and the count."""
+    m = 0
+    if big:
+        for j in range(i + 1 if above else 0, o_lo.shape[0]):
+            if _overlap(p_lo, p_hi, i, o_lo, o_hi, j):
+                found, m = _push(found, m, j)
+        return found, m
+    x0, y0 = pr[i, 0], pr[i, 2]
+    for cx in range(x0, pr[i, 1] + 1):
+        for cy in range(y0, pr[i, 3] + 1):
+            c = cx * ny + cy
+            q, first = start[c + 1] - 1, start[c]
+            while q >= first:
+                j = members[q]
+                q -= 1
+                if above and j <= i:  # members ascend: the j > i are last
+                    break
+                # A pair of small boxes is taken in the cell of their intersection's
+                # lower-left corner only.
+                if ((cx == max(x0, orows[j, 0])) & (cy == max(y0, orows[j, 2]))
+                        & _overlap(p_lo, p_hi, i, o_lo, o_hi, j)):
+                    found, m = _push(found, m, j)
+    for j in bigs:
+        if (not above or j > i) and _overlap(p_lo, p_hi, i, o_lo, o_hi, j):
+            found, m = _push(found, m, j)
+    return found, m
+
+
+@_jit
 def grid_pairs(p_lo: FloatArray, p_hi: FloatArray, e_lo: FloatArray, e_hi: FloatArray,
                edges: IntArray) -> tuple[IntArray, IntArray]:
     """Every pair with overlapping (closed) boxes: ``pp`` (K, 2) with i < j and ``pe``
@@ -304,42 +349,14 @@ def grid_pairs(p_lo: FloatArray, p_hi: FloatArray, e_lo: FloatArray, e_hi: Float
     estart, emem = _fill_grid(er, ebig, nx if ne else 0, ny)  # (no cells without edges)
     # A pair of small boxes is taken in one cell only: the one holding the lower-left
     # corner of their intersection, (max of the x0s, max of the y0s) since the cell index
-    # is monotone in the coordinate.
+    # is monotone in the coordinate (`_overlapping`).
     npp, npe = 0, 0
     pp = np.empty((4 * n + 16, 2), np.int64)
     pe = np.empty((16, 2), np.int64)
     found = np.empty(64, np.int64)
     for i in range(n):
-        m = 0  # particle pairs (i, j > i)
-        if pbig[i]:
-            for j in range(i + 1, n):
-                if _overlap(p_lo, p_hi, i, p_lo, p_hi, j):
-                    if m == found.shape[0]:
-                        found = _grow(found, m)
-                    found[m] = j
-                    m += 1
-        else:
-            x0, y0 = pr[i, 0], pr[i, 2]
-            for cx in range(x0, pr[i, 1] + 1):
-                for cy in range(y0, pr[i, 3] + 1):
-                    c = cx * ny + cy
-                    q, first = pstart[c + 1] - 1, pstart[c]
-                    while q >= first and pmem[q] > i:  # members ascend: the j > i last
-                        j = pmem[q]
-                        q -= 1
-                        if not ((cx == max(x0, pr[j, 0])) & (cy == max(y0, pr[j, 2]))
-                                & _overlap(p_lo, p_hi, i, p_lo, p_hi, j)):
-                            continue
-                        if m == found.shape[0]:
-                            found = _grow(found, m)
-                        found[m] = j
-                        m += 1
-            for j in pbigs:
-                if j > i and _overlap(p_lo, p_hi, i, p_lo, p_hi, j):
-                    if m == found.shape[0]:
-                        found = _grow(found, m)
-                    found[m] = j
-                    m += 1
+        # Particle pairs (i, j > i).
+        found, m = _overlapping(i, p_lo, p_hi, pr, pbig[i], p_lo, p_hi, pr, pstart, pmem, pbigs, True, ny, found)
         _sort_small(found, m)
         if npp + m > pp.shape[0]:
             pp = _grow_to(pp, npp + m)
@@ -348,34 +365,8 @@ def grid_pairs(p_lo: FloatArray, p_hi: FloatArray, e_lo: FloatArray, e_hi: Float
             npp += 1
         if ne == 0:
             continue
-        m = 0  # particle-edge pairs (i, e), i not an end of e
-        if pbig[i]:
-            for e in range(ne):
-                if _overlap(p_lo, p_hi, i, e_lo, e_hi, e):
-                    if m == found.shape[0]:
-                        found = _grow(found, m)
-                    found[m] = e
-                    m += 1
-        else:
-            x0, y0 = pr[i, 0], pr[i, 2]
-            for cx in range(x0, pr[i, 1] + 1):
-                for cy in range(y0, pr[i, 3] + 1):
-                    c = cx * ny + cy
-                    for q in range(estart[c], estart[c + 1]):
-                        e = emem[q]
-                        if not ((cx == max(x0, er[e, 0])) & (cy == max(y0, er[e, 2]))
-                                & _overlap(p_lo, p_hi, i, e_lo, e_hi, e)):
-                            continue
-                        if m == found.shape[0]:
-                            found = _grow(found, m)
-                        found[m] = e
-                        m += 1
-            for e in ebigs:
-                if _overlap(p_lo, p_hi, i, e_lo, e_hi, e):
-                    if m == found.shape[0]:
-                        found = _grow(found, m)
-                    found[m] = e
-                    m += 1
+        # Particle-edge pairs (i, e), i not an end of e.
+        found, m = _overlapping(i, p_lo, p_hi, pr, pbig[i], e_lo, e_hi, er, estart, emem, ebigs, False, ny, found)
         _sort_small(found, m)
         if npe + m > pe.shape[0]:
             pe = _grow_to(pe, npe + m)
