@@ -37,6 +37,7 @@ from fosssim.demos import cloth_arrays
 from fosssim.forces import GravitationalForce, SimpleGravity, SpringForce
 from fosssim.integrators import implicit_euler, linearized_implicit_euler, symplectic_euler
 from fosssim.integrators.implicit_euler import TOLERANCE
+from fosssim.kernels.tuning import ThreadTuner
 from fosssim.kernels.stream import triad_bandwidth
 
 from bench_core import fresh_matrix  # the baseline's fresh assembly, shared with bench_core
@@ -56,10 +57,11 @@ def rate(step: Callable[[], object], seconds: float) -> float:
 
 
 def paired(ours: Callable[[], object], base: Callable[[], object], pairs: int = 5,
-           seconds: float = 0.4) -> tuple[float, float, float]:
+           seconds: float = 0.4, warm: int = 1) -> tuple[float, float, float]:
     """Median steps/s of ours and of the baseline, and the median of the pairs' ratios
-    (after one warm-up step each)."""
-    ours()
+    (after ``warm`` warm-up steps of ours and one of the baseline)."""
+    for _ in range(warm):
+        ours()
     base()
     a, b = [], []
     for _ in range(pairs):
@@ -277,8 +279,11 @@ def bench_implicit(g: int, k: float, newton: bool, pairs: int) -> None:
     def base() -> None:
         bstate[:] = base_step(bstate[0], bstate[1], *args)
 
-    # the 316x316 baseline takes tens of seconds a step: one step each then
-    o, bb, r = paired(ours, base, pairs, seconds=0.5 if g <= 100 else 0.0)
+    # the 316x316 baseline takes tens of seconds a step: one step each then. Ours warms up
+    # over its solver's first choice of thread count (PARDISO's analyses, one for each
+    # count it tries, come then: 0.5-1 s each at 316x316), as a long run does once.
+    o, bb, r = paired(ours, base, pairs, seconds=0.5 if g <= 100 else 0.0,
+                      warm=2 + 2 * ThreadTuner.SAMPLES)
     name = "implicit (Newton)" if newton else "linearized implicit"
     show(f"{name} {g}x{g} k={k:.0e}", f"{2 * sys.n:,} dof", o, bb, r, 10.0,
          f"{1e3 / o:.0f} ms/step; one step differs from the baseline's by {err:.1g}")

@@ -41,3 +41,18 @@ def error_of(text: str) -> SceneError:
 def line_of(text: str, needle: str) -> int:
     """The 1-based number of the first line of ``text`` containing ``needle``."""
     return next(k for k, line in enumerate(text.splitlines(), 1) if needle in line)
+
+
+def spring_cloth(g: int, k: float, stretch: float):  # type: ignore[no-untyped-def]
+    """A g x g cloth of undamped springs of stiffness k, rest lengths ``stretch`` times their
+    lengths, under gravity, as a System (for the implicit integrators' solves)."""
+    from fosssim.demos import cloth_arrays
+    from fosssim.forces import SimpleGravity, SpringForce
+    from fosssim.system import System
+
+    x, m, fixed, edges, l0 = cloth_arrays(g)
+    n = len(edges)
+    return System.from_arrays(x, 0 * x, m, fixed=fixed, edges=edges, forces=[
+        (SpringForce, {"edge": np.arange(n), "k": np.full(n, k), "l0": l0 * stretch,
+                       "b": np.zeros(n)}),
+        (SimpleGravity, {"fx": [0.0], "fy": [-9.81]})])

@@ -1,27 +1,23 @@
-"""The implicit integrators' sparse solves: CHOLMOD, LDL^T and LU agree to round-off, and
-a matrix that is not positive definite falls back to LDL^T."""
+"""The implicit integrators' sparse solves without PARDISO (``test_pardiso.py``): CHOLMOD,
+LDL^T and LU agree to round-off, and a matrix that is not positive definite falls back to
+LDL^T."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from fosssim.demos import cloth_arrays
-from fosssim.forces import SimpleGravity, SpringForce
+from helpers import spring_cloth as cloth
+
 from fosssim.integrators import common
 from fosssim.integrators.common import solve, system_matrix
-from fosssim.system import System
 
 sksparse = pytest.importorskip("sksparse.cholmod", reason="scikit-sparse (CHOLMOD) not installed")
 
 
-def cloth(g: int, k: float, stretch: float) -> System:
-    x, m, fixed, edges, l0 = cloth_arrays(g)
-    n = len(edges)
-    return System.from_arrays(x, 0 * x, m, fixed=fixed, edges=edges, forces=[
-        (SpringForce, {"edge": np.arange(n), "k": np.full(n, k), "l0": l0 * stretch,
-                       "b": np.zeros(n)}),
-        (SimpleGravity, {"fx": [0.0], "fy": [-9.81]})])
+@pytest.fixture(autouse=True)
+def _no_pardiso(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("FOSSSIM_NO_PARDISO", "1")
 
 
 @pytest.mark.parametrize("k", [1e3, 1e7])

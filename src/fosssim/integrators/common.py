@@ -10,6 +10,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
+from fosssim.integrators import pardiso
 from fosssim.sparse import Triplets
 
 if TYPE_CHECKING:
@@ -35,23 +36,52 @@ def system_matrix(system: System, x: FloatArray, v: FloatArray, dt: float) -> sp
 def solve(system: System, A: sp.csc_matrix, b: FloatArray) -> FloatArray:
     """Solve A y = b for a matrix from :func:`system_matrix`.
 
-    Small systems: dense LU. Large symmetric ones (no damped springs): sparse Cholesky
-    (CHOLMOD, where scikit-sparse is installed) or else sparse LDL^T (qdldl), whose
-    symbolic factorizations are kept between steps, since the pattern does not change;
-    LDL^T also where A is not positive definite. Otherwise, or if LDL^T meets a zero
-    pivot: sparse LU (SuperLU).
+    Small systems: dense LU. Large symmetric ones (no damped springs): PARDISO (where
+    pypardiso and MKL are installed: Cholesky, or LDL^T with pivoting where A is not
+    positive definite, on two threads where they pay), else sparse Cholesky (CHOLMOD, where
+    scikit-sparse is installed) or else sparse LDL^T (qdldl), whose symbolic
+    factorizations are kept between steps, since the pattern does not change; LDL^T also
+    where A is not positive definite. Otherwise, or if LDL^T meets a zero pivot: sparse LU
+    (SuperLU).
     """
     if A.shape[0] <= DENSE_LIMIT:
         return np.linalg.solve(A.toarray(), b)
     asm = system.assembler
     if asm.is_symmetric(A):
-        y = _cholesky_solve(system, A, asm.pattern_version, b)
+        y = _pardiso_solve(system, A, asm.pattern_version, b)
+        if y is None:
+            y = _cholesky_solve(system, A, asm.pattern_version, b)
         if y is None:
             y = _ldlt_solve(system, asm.upper(A), asm.pattern_version, b)
         if y is not None:
             return y
     return spla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                      options={"SymmetricMode": True}).solve(b)
+
+
+def load_solvers() -> None:
+    """Import the sparse solvers now (PARDISO, CHOLMOD, qdldl, whichever are installed): a
+    sandbox worker calls this before it is confined, since it cannot read them from disk
+    afterwards."""
+    import qdldl  # noqa: F401
+
+    try:
+        import sksparse.cholmod  # noqa: F401
+    except ImportError:
+        pass
+    pardiso.load()
+
+
+def _pardiso_solve(system: System, A: sp.csc_matrix, version: int,
+                   b: FloatArray) -> FloatArray | None:
+    """PARDISO's solve (``pardiso.py``), its analysis kept on the system; None where it is
+    not installed or could not factor A."""
+    if not pardiso.available():
+        return None
+    solver = system.__dict__.get("_pardiso")
+    if solver is None:
+        solver = system.__dict__["_pardiso"] = pardiso.Pardiso()
+    return solver.solve(A, version, b)
 
 
 def _cholesky_solve(system: System, A: sp.csc_matrix, version: int,

@@ -1,0 +1,93 @@
+"""PARDISO's solves (``integrators/pardiso.py``): they agree with LU to round-off on positive
+definite and indefinite cloth matrices, on one thread and on two, keep their analysis while
+the pattern stays, and give way to the other solvers where PARDISO is switched off."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import scipy.sparse.linalg as spla
+
+from helpers import spring_cloth as cloth
+
+from fosssim.integrators import pardiso
+from fosssim.integrators.common import solve, system_matrix
+
+pytestmark = pytest.mark.skipif(not pardiso.available(), reason="MKL (the fast extra) not installed")
+
+
+def close(y: np.ndarray, ref: np.ndarray, k: float) -> bool:
+    return bool(np.abs(y - ref).max() <= 1e-12 * np.abs(ref).max() * max(1.0, k / 1e3))
+
+
+@pytest.mark.parametrize("k", [1e3, 1e7])
+def test_positive_definite_agrees_with_lu_on_one_and_two_threads(k: float) -> None:
+    system = cloth(30, k, 1.0)
+    x = system.x0 + 1e-3 * np.random.default_rng(0).normal(size=system.x0.size)
+    A = system_matrix(system, x, 0 * x, 0.01)
+    b = np.random.default_rng(1).normal(size=A.shape[0])
+    lu = spla.spsolve(A.tocsc(), b)
+    version = system.assembler.pattern_version
+    for threads in (1, 2):
+        p = pardiso.Pardiso()
+        p.tuner.most = p.tuner.best = threads
+        y = p.solve(A, version, b)
+        assert y is not None and close(y, lu, k), threads
+        assert list(p.handles) == [(pardiso.SPD, threads)]  # Cholesky answered
+
+
+def test_the_analysis_is_kept_while_the_pattern_stays() -> None:
+    system = cloth(30, 1e3, 1.0)
+    x = system.x0 + 1e-3 * np.random.default_rng(0).normal(size=system.x0.size)
+    b = np.ones(len(x))
+    solve(system, system_matrix(system, x, 0 * x, 0.01), b)
+    p: pardiso.Pardiso = system.__dict__["_pardiso"]
+    handles = dict(p.handles)
+    for i in range(1, 4):  # new values, same pattern: refactored, not analysed again
+        A = system_matrix(system, x + 1e-4 * i, 0 * x, 0.01)
+        y = solve(system, A, b)
+        assert np.abs(A @ y - b).max() < 1e-9 * np.abs(b).max()
+    assert all(p.handles[key] is f and f.analysed for key, f in handles.items())
+    # another pattern (another system size here): analysed anew
+    other = cloth(20, 1e3, 1.0)
+    A = system_matrix(other, other.x0, 0 * other.x0, 0.01)
+    y = p.solve(A, p.version + 1, np.ones(A.shape[0]))
+    assert y is not None and np.abs(A @ y - 1.0).max() < 1e-9
+
+
+def test_indefinite_matrices_are_factored_with_pivoting() -> None:
+    # springs at a third of their rest length, stiff, big step: A has negative eigenvalues
+    system = cloth(30, 1e6, 3.0)
+    A = system_matrix(system, system.x0, 0 * system.x0, 0.1)
+    b = np.random.default_rng(2).normal(size=A.shape[0])
+    lu = spla.spsolve(A.tocsc(), b)
+    p = pardiso.Pardiso()
+    y = p.solve(A, system.assembler.pattern_version, b)
+    assert y is not None and close(y, lu, 1e6)
+    assert (pardiso.SYMMETRIC_INDEFINITE, p.tuner.best) in p.handles
+    assert p.skip_spd == pardiso.RETRY_AFTER  # the Cholesky that failed waits before a retry
+    for _ in range(pardiso.RETRY_AFTER):  # the next steps go to LDL^T directly
+        assert p.solve(A, system.assembler.pattern_version, b) is not None
+    assert p.skip_spd == 0
+
+
+def test_switched_off_the_other_solvers_answer(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("FOSSSIM_NO_PARDISO", "1")
+    assert not pardiso.available()
+    system = cloth(30, 1e3, 1.0)
+    A = system_matrix(system, system.x0, 0 * system.x0, 0.01)
+    y = solve(system, A, np.ones(A.shape[0]))
+    assert "_pardiso" not in system.__dict__
+    assert np.abs(A @ y - 1.0).max() < 1e-9
+
+
+def test_the_thread_budget_is_mkls() -> None:
+    # MKL_NUM_THREADS (the sandbox's workers and users set it) caps the threads tried
+    code = "from fosssim.integrators import pardiso; print(pardiso.Pardiso().tuner.most)"
+    one = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env={**os.environ, "MKL_NUM_THREADS": "1"})
+    assert one.stdout.strip() == "1"
