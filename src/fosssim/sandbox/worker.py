@@ -22,6 +22,10 @@ import sys
 # against them make small products 1000x slower (see the server's threadpoolctl note).
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
+# No PARDISO (integrators/pardiso.py): on the one thread a worker has it is only a little
+# faster than CHOLMOD, and MKL's libraries take about 390 MB of the address space that the
+# memory limit allows the user's code.
+os.environ["FOSSSIM_NO_PARDISO"] = "1"
 
 import io  # noqa: E402
 import tempfile  # noqa: E402
@@ -54,6 +58,7 @@ import fosssim.collisions.ccd, fosssim.collisions.hybrid  # noqa: E402,E401,F401
 import fosssim.collisions.penalty, fosssim.collisions.simple  # noqa: E402,E401,F401
 import fosssim.forces  # noqa: E402,F401
 import fosssim.integrators  # noqa: E402,F401
+from fosssim.integrators.common import load_solvers  # noqa: E402
 import fosssim.kernels  # noqa: E402,F401
 from fosssim import derivatives as _derivatives_module  # noqa: E402,F401
 from fosssim.catalogue import Catalogue  # noqa: E402
@@ -386,6 +391,8 @@ def main(argv: list[str]) -> int:
     # The compiled kernels are loaded (or compiled) now: after ``confine`` the disk cache
     # cannot be read, nor numba's threads started (one thread: see warm).
     fosssim.kernels.warm(parallel=False)
+    # So are the implicit integrators' sparse solvers (their modules and native libraries).
+    load_solvers()
     wire.send(out_fd, {"type": "ready", "pid": os.getpid()})
     try:
         msg, _ = wire.receive(in_fd)
