@@ -53,7 +53,16 @@ def test_orbit_symplectic_stays_flat_explicit_climbs(page: Any, shots: Path) -> 
     page.wait_for_function("window.__fosssim.compare.runs.every((r) => r.frames > 250)", timeout=90_000)
     page.click("#play")  # pause
     page.wait_for_function("!window.__fosssim.playing")
-    page.wait_for_timeout(400)  # the plot refreshes a few times a second
+    # Frames the server sent before it read the pause still arrive: wait until none came for
+    # half a second, then until the plot (refreshed a few times a second) shows them all.
+    page.wait_for_function("""() => { const f = window.__fosssim.compare.runs.map((r) => r.frames).join();
+        const now = performance.now(), w = window.__settle ?? (window.__settle = { f, since: now });
+        if (w.f !== f) { w.f = f; w.since = now; }
+        return now - w.since > 500; }""", timeout=20_000)
+    page.wait_for_function("""() => { const c = window.__fosssim.compare, p = c.plotted;
+        const n = Math.min(...c.runs.map((r) => r.frames));
+        return p !== null && p.data[0].length >= n
+            && p.data.slice(1).every((d) => d.slice(0, n).every((e) => e !== null)); }""", timeout=20_000)
     page.screenshot(path=str(shots / "side-by-side.png"))
     s = compare_state(page)
     plotted = s["plotted"]
