@@ -26,6 +26,7 @@ from __future__ import annotations
 import glob
 import os
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 from types import ModuleType
@@ -51,6 +52,24 @@ def compiled() -> ModuleType | None:
 
             _loaded.append(pairs_numba)
     return _loaded[0]
+
+
+def _threading_layer() -> None:
+    """numba's threads: OpenMP first, then numba's own work queue, TBB last (unless the
+    environment chooses). numba prefers TBB where it is installed, and the ``mkl`` wheel of
+    the fast extra brings TBB with it: the kernels' thread split and its measurements were
+    made on OpenMP, which is what numba picks without TBB. Set before numba starts its
+    threads (at its first parallel call, or ``numba.get_num_threads``)."""
+    if "NUMBA_THREADING_LAYER" in os.environ or "NUMBA_THREADING_LAYER_PRIORITY" in os.environ:
+        return
+    order = ["omp", "workqueue", "tbb"]
+    os.environ["NUMBA_THREADING_LAYER_PRIORITY"] = " ".join(order)  # numba reads it at import
+    numba = sys.modules.get("numba")
+    if numba is not None:  # imported already: its configuration is read at the threads' start
+        numba.config.THREADING_LAYER_PRIORITY = order
+
+
+_threading_layer()
 
 
 def compiled_collisions() -> ModuleType | None:
