@@ -37,7 +37,7 @@ def solve(system: System, A: sp.csc_matrix, b: FloatArray) -> FloatArray:
     """Solve A y = b for a matrix from :func:`system_matrix`.
 
     Small systems: dense LU. Large symmetric ones (no damped springs): PARDISO (where
-    pypardiso and MKL are installed: Cholesky, or LDL^T with pivoting where A is not
+    MKL is installed: Cholesky, or LDL^T with pivoting where A is not
     positive definite, on two threads where they pay), else sparse Cholesky (CHOLMOD, where
     scikit-sparse is installed) or else sparse LDL^T (qdldl), whose symbolic
     factorizations are kept between steps, since the pattern does not change; LDL^T also
@@ -60,16 +60,15 @@ def solve(system: System, A: sp.csc_matrix, b: FloatArray) -> FloatArray:
 
 
 def load_solvers() -> None:
-    """Import the sparse solvers now (PARDISO, CHOLMOD, qdldl, whichever are installed): a
-    sandbox worker calls this before it is confined, since it cannot read them from disk
-    afterwards."""
+    """Import the sparse solvers now (CHOLMOD where installed, and qdldl): a sandbox worker
+    calls this before it is confined, since it cannot read them from disk afterwards. (The
+    workers leave PARDISO out: see ``sandbox/worker.py``.)"""
     import qdldl  # noqa: F401
 
     try:
         import sksparse.cholmod  # noqa: F401
     except ImportError:
         pass
-    pardiso.load()
 
 
 def _pardiso_solve(system: System, A: sp.csc_matrix, version: int,

@@ -37,7 +37,7 @@ if TYPE_CHECKING:
     FloatArray = NDArray[np.float64]
     IntArray = NDArray[np.int64]
 
-__all__ = ["available", "load", "Pardiso"]
+__all__ = ["available", "Pardiso"]
 
 # PARDISO's matrix types: real symmetric positive definite, real symmetric indefinite.
 SPD, SYMMETRIC_INDEFINITE = 2, -2
@@ -100,14 +100,6 @@ def available() -> bool:
     return os.environ.get("FOSSSIM_NO_PARDISO", "") == "" and _library() is not None
 
 
-def load() -> None:
-    """Load MKL and the libraries it picks for this CPU at its first call (a sandbox worker
-    calls this before it is confined: afterwards it can read nothing from disk)."""
-    if available():
-        A = sp.csc_matrix(np.array([[2.0, -1.0], [-1.0, 2.0]]))
-        Pardiso().solve(A, 0, np.ones(2))
-
-
 def _most_threads() -> int:
     """MKL's thread budget: its default (the cores), or ``MKL_NUM_THREADS`` (the sandbox's
     workers set 1)."""
@@ -129,8 +121,9 @@ class _Factorization:
 
     PARDISO reads the index arrays given to its analysis again when it factors, so they
     must outlive it: one-based copies are kept here (pypardiso, the Python binding, passes
-    fresh copies at each call, which is why fosssim binds ``pardiso`` itself). Its thread count is fixed too: PARDISO lays out
-    its work for the threads of the analysis, and factoring on fewer crashes."""
+    fresh copies at each call, which is why fosssim binds ``pardiso`` itself). Its thread
+    count is fixed too: PARDISO lays out its work for the threads of the analysis, and
+    factoring on fewer crashes."""
 
     mtype: int
     threads: int
@@ -267,7 +260,7 @@ class Pardiso:
                 f.call(11, U, zero)  # ordering and symbolic factorization
                 f.analysed = True
             f.call(22, U, zero)  # numerical factorization
-            return f.call(33, U, rhs)  # solve, with iterative refinement
+            return f.call(33, U, rhs)  # solve (refined where iparm asks)
         except PardisoError as e:
             if e.code != NOT_POSITIVE_DEFINITE or f.mtype != SPD:
                 # singular, or out of memory: whatever it is, the fallbacks take it
