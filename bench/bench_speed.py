@@ -215,11 +215,15 @@ def bench_cloth(g: int, triad: float, pairs: int) -> None:
     def base() -> None:
         hand_cloth_step(bx, bv, sys.m, sys.fixed, i, j, k, l0, G_ACC, DT)
 
+    tuner = sys.forces[0].blocks.tuner
     o, b, r = paired(ours, base, pairs)
     bound = triad / cloth_bytes(sys.n, len(i))  # steps/s if the step only moved its bytes
+    calls = sum(tuner.used.values())
+    on_most = f"; {tuner.most} threads on {100 * tuner.used.get(tuner.most, 0) / calls:.0f}% " \
+        "of the steps" if tuner.most > 1 and calls else "; one block"
     show(f"cloth {g}x{g} symplectic", f"{len(i):,} spr", o, b, r, 1.0,
          f"{1e9 / (o * len(i)):.1f} ns/spring; bandwidth bound {bound:.1f} steps/s, "
-         f"ours at {100 * o / bound:.0f}% (target 40%)")
+         f"ours at {100 * o / bound:.0f}% (target 40%){on_most}")
 
 
 def bench_gravity(n: int, pairs: int, check_bits: bool) -> None:

@@ -3,7 +3,11 @@
 Each block owns particles ``[starts[t], starts[t+1])`` and visits the pairs that touch
 them, in pair order: ``pairs[offsets[t]:offsets[t+1]]`` (with one block, every pair:
 ``pairs`` is then empty and ``offsets`` is [0, K]). A block adds a pair's gradient to
-the ends it owns only, so each particle's sum has the terms, in the order, of the numpy
+the ends it owns only (each listed pair carries its ends twice: ``gi``, ``gj`` to gather
+from, ``si``, ``sj`` relative to the block's first particle to add to, -1 for an end that
+another block owns; so a block's loop reads its pairs' ends in sequence, as the one-block
+loop does, and tests one sign an end: measured a quarter faster than looking the ends up
+through ``pairs`` and comparing them with the block's bounds), so each particle's sum has the terms, in the order, of the numpy
 path's scatter (a CSR product whose rows sum in pair order), whatever the number of
 blocks: the number of blocks changes speed only, never results.
 """
@@ -17,14 +21,16 @@ from numpy.typing import NDArray
 
 from fosssim.kernels.tuning import ThreadTuner
 
-__all__ = ["Blocks", "split", "one_block", "PARALLEL_THRESHOLD"]
+__all__ = ["Blocks", "split", "one_block", "listed", "PARALLEL_THRESHOLD"]
 
 IntArray = NDArray[np.int64]
 
 # Below this many pairs + particles one block is faster: a parallel launch costs ~10 us on
 # an idle machine, and up to a scheduler's time slice (milliseconds) where other processes
-# hold the cores and the second thread has to wait for one.
-PARALLEL_THRESHOLD = 200_000
+# hold the cores and the second thread has to wait for one (the tuner then picks one
+# thread). Measured on two idle cores: two blocks step a 60x60 cloth (18,000 springs and
+# particles) 1.4x faster than one, a 100x100 cloth 1.5x.
+PARALLEL_THRESHOLD = 20_000
 # A split whose blocks together visit more than this many times the pairs (pairs joining
 # far-apart particles) is not worth it: one block then.
 MAX_OVERLAP = 1.25
@@ -34,11 +40,18 @@ MAX_OVERLAP = 1.25
 class Blocks:
     """``starts`` (B+1,) particle boundaries; ``offsets`` (B+1,) and ``pairs`` (P,): each
     block's pair indices, ascending (empty with one block: it takes pairs 0..K-1);
+    ``gi``, ``gj`` (P,): the listed pairs' ends; ``si``, ``sj`` (P,): the same less the
+    block's first particle, or -1 where the end is another block's (``pairs`` and these
+    four: int32, or int64 past 2^31 particles or pairs);
     ``tuner``: how many threads the blocks run on, by measuring (``kernels.tuning``)."""
 
     starts: IntArray
     offsets: IntArray
-    pairs: IntArray
+    pairs: NDArray[np.integer]
+    gi: NDArray[np.integer]
+    gj: NDArray[np.integer]
+    si: NDArray[np.integer]
+    sj: NDArray[np.integer]
     tuner: ThreadTuner = field(default_factory=lambda: ThreadTuner(1), compare=False,
                                repr=False)
 
@@ -49,7 +62,29 @@ class Blocks:
 
 def one_block(n: int, k: int) -> Blocks:
     """All n particles and all k pairs in one block."""
-    return Blocks(np.array([0, n], np.int64), np.array([0, k], np.int64), np.zeros(0, np.int64))
+    none = np.zeros(0, np.int32)  # (the listed arrays' type, so that kernels compile once)
+    return Blocks(np.array([0, n], np.int64), np.array([0, k], np.int64), none, none, none,
+                  none, none)
+
+
+def listed(i: IntArray, j: IntArray, starts: IntArray, lists: list[IntArray]) -> Blocks:
+    """Blocks of particles ``[starts[t], starts[t+1])`` visiting the pairs ``lists[t]``
+    (ascending) of pairs (i, j). The listed arrays are 32-bit where the counts allow it
+    (half the bytes to read: a 1000x1000 cloth's step measured 6 % faster)."""
+    sizes = np.array([len(a) for a in lists], np.int64)
+    offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+    pairs = np.concatenate(lists).astype(np.int64)
+    small = max(int(starts[-1]), int(i.size)) < 2**31 - 1
+    index = np.int32 if small else np.int64
+    first = np.repeat(starts[:-1], sizes)  # each listed pair's block's first particle
+    last = np.repeat(starts[1:], sizes)
+
+    def local(ends: IntArray) -> NDArray[np.integer]:
+        return np.where((ends >= first) & (ends < last), ends - first, -1).astype(index)
+
+    gi, gj = i[pairs], j[pairs]
+    return Blocks(starts.astype(np.int64), offsets, pairs.astype(index), gi.astype(index),
+                  gj.astype(index), local(gi), local(gj), ThreadTuner(len(lists)))
 
 
 def split(i: IntArray, j: IntArray, n: int, parts: int) -> Blocks:
@@ -63,8 +98,6 @@ def split(i: IntArray, j: IntArray, n: int, parts: int) -> Blocks:
     owner = np.repeat(np.arange(parts, dtype=np.int64), np.diff(starts))
     bi, bj = owner[i], owner[j]
     lists = [np.flatnonzero((bi == t) | (bj == t)) for t in range(parts)]
-    sizes = np.array([len(a) for a in lists], np.int64)
-    if sizes.sum() > MAX_OVERLAP * k:
+    if sum(len(a) for a in lists) > MAX_OVERLAP * k:
         return one_block(n, k)
-    offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-    return Blocks(starts, offsets, np.concatenate(lists).astype(np.int64), ThreadTuner(parts))
+    return listed(i, j, starts, lists)

@@ -24,7 +24,8 @@ import numpy as np
 from numba import prange
 from numpy.typing import NDArray
 
-from fosssim.kernels.blocks import Blocks
+from fosssim.kernels.blocks import Blocks, one_block
+from fosssim.kernels.blocks import listed as listed_blocks
 from fosssim.kernels.tuning import ThreadTuner, numba_threads
 
 _threads: list[ThreadPoolExecutor] = []
@@ -43,6 +44,7 @@ __all__ = ["pairs_add", "allpairs_gravity_add", "symplectic_fused", "warm",
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
+IndexArray = NDArray[np.integer]  # a block's listed pairs (``blocks.Blocks``): int32 or int64
 
 _jit = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
 _pjit = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy", parallel=True)
@@ -98,31 +100,34 @@ def _all_block(kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntArray
 
 
 @_jit
-def _listed_block(t: int, kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntArray,
-                  p1: FloatArray, p2: FloatArray, p3: FloatArray, damped: bool,
-                  starts: IntArray, offsets: IntArray, listed: IntArray,
-                  acc: FloatArray) -> None:
-    q0, q1 = starts[t], starts[t + 1]
+def _listed_block(t: int, kind: int, x: FloatArray, v: FloatArray, p1: FloatArray,
+                  p2: FloatArray, p3: FloatArray, damped: bool, starts: IntArray,
+                  offsets: IntArray, listed: IndexArray, gi: IndexArray, gj: IndexArray,
+                  si: IndexArray, sj: IndexArray, acc: FloatArray) -> None:
+    """Block t's listed pairs, in order, added to the ends it owns (``blocks.Blocks``)."""
+    A = acc[2 * starts[t]:2 * starts[t + 1]]  # the block's rows, indexed from 0
     for e in range(offsets[t], offsets[t + 1]):
         s = listed[e]
-        a = i[s]
-        c = j[s]
-        if a < 0 or c < 0:  # never: as in ``_all_block``
+        a = gi[e]
+        c = gj[e]
+        if a < 0 or c < 0 or s < 0:  # never: as in ``_all_block``
             continue
         gx, gy = _pair(kind, x, v, a, c, p1[s], p2[s], p3[s], damped)
-        if q0 <= a < q1:
-            acc[2 * a] -= gx
-            acc[2 * a + 1] -= gy
-        if q0 <= c < q1:
-            acc[2 * c] += gx
-            acc[2 * c + 1] += gy
+        q = si[e]
+        if q >= 0:
+            A[2 * q] -= gx
+            A[2 * q + 1] -= gy
+        q = sj[e]
+        if q >= 0:
+            A[2 * q] += gx
+            A[2 * q + 1] += gy
 
 
 @_jit
 def _pairs_block(t: int, kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntArray,
                  p1: FloatArray, p2: FloatArray, p3: FloatArray, damped: bool,
-                 starts: IntArray, offsets: IntArray, listed: IntArray,
-                 acc: FloatArray) -> None:
+                 starts: IntArray, offsets: IntArray, listed: IndexArray, gi: IndexArray,
+                 gj: IndexArray, si: IndexArray, sj: IndexArray, acc: FloatArray) -> None:
     """Block t: acc over its particles = 0.0 + its pairs' terms in pair order."""
     for q in range(2 * starts[t], 2 * starts[t + 1]):
         acc[q] = 0.0
@@ -135,20 +140,25 @@ def _pairs_block(t: int, kind: int, x: FloatArray, v: FloatArray, i: IntArray, j
         else:
             _all_block(SPRING, x, v, i, j, p1, p2, p3, False, acc)
     elif kind == GRAVITY:
-        _listed_block(t, GRAVITY, x, v, i, j, p1, p2, p3, False, starts, offsets, listed, acc)
+        _listed_block(t, GRAVITY, x, v, p1, p2, p3, False, starts, offsets, listed, gi, gj,
+                      si, sj, acc)
     elif damped:
-        _listed_block(t, SPRING, x, v, i, j, p1, p2, p3, True, starts, offsets, listed, acc)
+        _listed_block(t, SPRING, x, v, p1, p2, p3, True, starts, offsets, listed, gi, gj,
+                      si, sj, acc)
     else:
-        _listed_block(t, SPRING, x, v, i, j, p1, p2, p3, False, starts, offsets, listed, acc)
+        _listed_block(t, SPRING, x, v, p1, p2, p3, False, starts, offsets, listed, gi, gj,
+                      si, sj, acc)
 
 
 @_jit
 def _pairs_serial(kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntArray,
                   p1: FloatArray, p2: FloatArray, p3: FloatArray, damped: bool,
-                  starts: IntArray, offsets: IntArray, listed: IntArray, grad: FloatArray) -> None:
+                  starts: IntArray, offsets: IntArray, listed: IndexArray, gi: IndexArray,
+                  gj: IndexArray, si: IndexArray, sj: IndexArray, grad: FloatArray) -> None:
     acc = np.empty_like(grad)
     for t in range(starts.size - 1):
-        _pairs_block(t, kind, x, v, i, j, p1, p2, p3, damped, starts, offsets, listed, acc)
+        _pairs_block(t, kind, x, v, i, j, p1, p2, p3, damped, starts, offsets, listed, gi, gj,
+                     si, sj, acc)
     for q in range(grad.size):
         grad[q] = grad[q] + acc[q]
 
@@ -156,10 +166,12 @@ def _pairs_serial(kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntAr
 @_pjit
 def _pairs_parallel(kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntArray,
                     p1: FloatArray, p2: FloatArray, p3: FloatArray, damped: bool,
-                    starts: IntArray, offsets: IntArray, listed: IntArray, grad: FloatArray) -> None:
+                    starts: IntArray, offsets: IntArray, listed: IndexArray, gi: IndexArray,
+                    gj: IndexArray, si: IndexArray, sj: IndexArray, grad: FloatArray) -> None:
     acc = np.empty_like(grad)
     for t in prange(starts.size - 1):
-        _pairs_block(t, kind, x, v, i, j, p1, p2, p3, damped, starts, offsets, listed, acc)
+        _pairs_block(t, kind, x, v, i, j, p1, p2, p3, damped, starts, offsets, listed, gi, gj,
+                     si, sj, acc)
         for q in range(2 * starts[t], 2 * starts[t + 1]):
             grad[q] = grad[q] + acc[q]
 
@@ -170,7 +182,7 @@ def pairs_add(kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntArray,
     """``grad += scatter(g)`` for the pairs' gradients g (``pairs.spring_gradients`` or
     ``pairs.gravity_gradients`` by ``kind``), particle by particle in pair order."""
     args = (kind, x, v, i, j, p1, p2, p3, bool(damped), blocks.starts, blocks.offsets,
-            blocks.pairs, grad)
+            blocks.pairs, blocks.gi, blocks.gj, blocks.si, blocks.sj, grad)
     if blocks.count == 1:
         _pairs_serial(*args)
         return
@@ -237,9 +249,11 @@ def _integrate_block(t: int, x: FloatArray, v: FloatArray, m: FloatArray,
 def _fused_block(t: int, x: FloatArray, v: FloatArray, m: FloatArray, fixed: NDArray[np.bool_],
                  i: IntArray, j: IntArray, k: FloatArray, l0: FloatArray, b: FloatArray,
                  damped: bool, ops_kind: IntArray, ops_x: FloatArray, ops_y: FloatArray,
-                 dt: float, starts: IntArray, offsets: IntArray, listed: IntArray,
+                 dt: float, starts: IntArray, offsets: IntArray, listed: IndexArray,
+                 gi: IndexArray, gj: IndexArray, si: IndexArray, sj: IndexArray,
                  acc: FloatArray, x_new: FloatArray, v_new: FloatArray) -> None:
-    _pairs_block(t, SPRING, x, v, i, j, k, l0, b, damped, starts, offsets, listed, acc)
+    _pairs_block(t, SPRING, x, v, i, j, k, l0, b, damped, starts, offsets, listed, gi, gj, si,
+                 sj, acc)
     _integrate_block(t, x, v, m, fixed, ops_kind, ops_x, ops_y, dt, starts, acc, x_new, v_new)
 
 
@@ -259,11 +273,12 @@ def _springs_one_block(x: FloatArray, v: FloatArray, i: IntArray, j: IntArray, k
 def _fused_parallel(x: FloatArray, v: FloatArray, m: FloatArray, fixed: NDArray[np.bool_],
                     i: IntArray, j: IntArray, k: FloatArray, l0: FloatArray, b: FloatArray,
                     damped: bool, ops_kind: IntArray, ops_x: FloatArray, ops_y: FloatArray,
-                    dt: float, starts: IntArray, offsets: IntArray, listed: IntArray,
+                    dt: float, starts: IntArray, offsets: IntArray, listed: IndexArray,
+                    gi: IndexArray, gj: IndexArray, si: IndexArray, sj: IndexArray,
                     acc: FloatArray, x_new: FloatArray, v_new: FloatArray) -> None:
     for t in prange(starts.size - 1):
         _fused_block(t, x, v, m, fixed, i, j, k, l0, b, damped, ops_kind, ops_x, ops_y, dt,
-                     starts, offsets, listed, acc, x_new, v_new)
+                     starts, offsets, listed, gi, gj, si, sj, acc, x_new, v_new)
 
 
 def symplectic_fused(x: FloatArray, v: FloatArray, m: FloatArray, fixed: NDArray[np.bool_],
@@ -291,7 +306,7 @@ def symplectic_fused(x: FloatArray, v: FloatArray, m: FloatArray, fixed: NDArray
         with numba_threads(threads):
             _fused_parallel(x, v, m, fixed, i, j, k, l0, b, bool(damped), ops_kind, ops_x,
                             ops_y, float(dt), blocks.starts, blocks.offsets, blocks.pairs,
-                            v_new, x_new, v_new)
+                            blocks.gi, blocks.gj, blocks.si, blocks.sj, v_new, x_new, v_new)
 
     blocks.tuner.run(run)
     return x_new, v_new
@@ -469,9 +484,9 @@ def warm(parallel: bool = True) -> None:
     i = np.array([0, 1, 2], np.int64)
     j = np.array([1, 2, 3], np.int64)
     p = np.ones(3)
-    one = Blocks(np.array([0, 4], np.int64), np.array([0, 3], np.int64), np.zeros(0, np.int64))
-    two = Blocks(np.array([0, 2, 4], np.int64), np.array([0, 2, 4], np.int64),
-                 np.array([0, 1, 1, 2], np.int64))
+    one = one_block(4, 3)
+    two = listed_blocks(i, j, np.array([0, 2, 4], np.int64),
+                        [np.array([0, 1], np.int64), np.array([1, 2], np.int64)])
     ops = (np.array([MASS_FIELD, UNIT_FIELD, DRAG], np.int64), np.ones(3), np.ones(3))
     for blocks in (one, two) if parallel else (one,):
         for kind in (SPRING, GRAVITY):

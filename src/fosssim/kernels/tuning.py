@@ -31,6 +31,7 @@ class ThreadTuner:
         self.most = max(1, int(most))
         self.calls = 0
         self.best = self.most
+        self.used: dict[int, int] = {}  # calls made on each count (for the benchmarks)
         self._times: dict[int, list[float]] = {}
 
     def _phase(self) -> int:
@@ -48,6 +49,7 @@ class ThreadTuner:
         """The call just made ran on ``count`` threads for ``seconds``."""
         phase = self._phase()
         self.calls += 1
+        self.used[count] = self.used.get(count, 0) + 1
         if self.most == 1 or not 1 <= phase <= 2 * self.SAMPLES:
             return
         self._times.setdefault(count, []).append(seconds)
