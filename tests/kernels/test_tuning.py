@@ -94,3 +94,23 @@ def test_all_pairs_gravity_has_the_same_bits_on_one_thread_and_two() -> None:
     P.allpairs_gravity_add(x, m, 6.7e-3, P.allpairs_columns(n, 1), ref)
     np.testing.assert_array_equal(outs[0], ref)
     np.testing.assert_array_equal(outs[1], ref)
+
+
+@pytest.mark.parametrize("best", [1, 2])
+def test_a_split_run_on_one_thread_or_two_keeps_the_bits(cloth, best: int) -> None:  # type: ignore[no-untyped-def]
+    """On one thread a split runs as one block (a tighter loop): the same sums."""
+    x, v, m, fixed, i, j, k, l0, b = cloth
+    n = len(m) // 2
+    ops = (np.array([P.MASS_FIELD]), np.array([0.0]), np.array([-9.81]))
+    blocks = split(i, j, n, 2)
+    blocks.tuner.calls, blocks.tuner.best = 2 * ThreadTuner.SAMPLES + 1, best  # past the round
+    whole = split(i, j, n, 1)
+    out = P.symplectic_fused(x, v, m, fixed, i, j, k, l0, b, False, *ops, 1e-3, blocks)
+    ref = P.symplectic_fused(x, v, m, fixed, i, j, k, l0, b, False, *ops, 1e-3, whole)
+    np.testing.assert_array_equal(out[0], ref[0])
+    np.testing.assert_array_equal(out[1], ref[1])
+    grad, ref_grad = np.ones(2 * n), np.ones(2 * n)
+    P.pairs_add(P.SPRING, x, v, i, j, k, l0, b + 0.5, True, blocks, grad)
+    P.pairs_add(P.SPRING, x, v, i, j, k, l0, b + 0.5, True, whole, ref_grad)
+    np.testing.assert_array_equal(grad, ref_grad)
+    assert blocks.tuner.used == {best: 2}

@@ -73,18 +73,17 @@ def listed(i: IntArray, j: IntArray, starts: IntArray, lists: list[IntArray]) ->
     (half the bytes to read: a 1000x1000 cloth's step measured 6 % faster)."""
     sizes = np.array([len(a) for a in lists], np.int64)
     offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-    pairs = np.concatenate(lists).astype(np.int64)
     small = max(int(starts[-1]), int(i.size)) < 2**31 - 1
     index = np.int32 if small else np.int64
-    first = np.repeat(starts[:-1], sizes)  # each listed pair's block's first particle
-    last = np.repeat(starts[1:], sizes)
-
-    def local(ends: IntArray) -> NDArray[np.integer]:
-        return np.where((ends >= first) & (ends < last), ends - first, -1).astype(index)
-
-    gi, gj = i[pairs], j[pairs]
-    return Blocks(starts.astype(np.int64), offsets, pairs.astype(index), gi.astype(index),
-                  gj.astype(index), local(gi), local(gj), ThreadTuner(len(lists)))
+    ends: dict[str, list[NDArray[np.integer]]] = {"gi": [], "gj": [], "si": [], "sj": []}
+    for t, pairs in enumerate(lists):  # block by block: a big cloth's temporaries stay small
+        lo, hi = int(starts[t]), int(starts[t + 1])
+        for end, g, s in ((i[pairs], "gi", "si"), (j[pairs], "gj", "sj")):
+            ends[g].append(end.astype(index))
+            ends[s].append(np.where((end >= lo) & (end < hi), end - lo, -1).astype(index))
+    return Blocks(starts.astype(np.int64), offsets, np.concatenate(lists).astype(index),
+                  *(np.concatenate(ends[name]) for name in ("gi", "gj", "si", "sj")),
+                  ThreadTuner(len(lists)))
 
 
 def split(i: IntArray, j: IntArray, n: int, parts: int) -> Blocks:

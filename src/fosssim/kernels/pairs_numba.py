@@ -181,15 +181,22 @@ def pairs_add(kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntArray,
               grad: FloatArray) -> None:
     """``grad += scatter(g)`` for the pairs' gradients g (``pairs.spring_gradients`` or
     ``pairs.gravity_gradients`` by ``kind``), particle by particle in pair order."""
-    args = (kind, x, v, i, j, p1, p2, p3, bool(damped), blocks.starts, blocks.offsets,
-            blocks.pairs, blocks.gi, blocks.gj, blocks.si, blocks.sj, grad)
+    def on(b: Blocks) -> tuple:  # type: ignore[type-arg]
+        return (kind, x, v, i, j, p1, p2, p3, bool(damped), b.starts, b.offsets, b.pairs,
+                b.gi, b.gj, b.si, b.sj, grad)
+
     if blocks.count == 1:
-        _pairs_serial(*args)
+        _pairs_serial(*on(blocks))
         return
 
     def run(threads: int) -> None:
+        if threads == 1:
+            # one block, not the split's blocks in turn (the same sums: a tighter loop, and
+            # the pairs across blocks computed once)
+            _pairs_serial(*on(one_block(grad.size // 2, i.size)))
+            return
         with numba_threads(threads):
-            _pairs_parallel(*args)
+            _pairs_parallel(*on(blocks))
 
     blocks.tuner.run(run)
 
@@ -292,17 +299,24 @@ def symplectic_fused(x: FloatArray, v: FloatArray, m: FloatArray, fixed: NDArray
     v' = v + dt F / m, x' = x + dt v'."""
     x_new = np.empty_like(x)
     v_new = np.empty_like(v)
-    if blocks.count == 1:
+
+    def whole() -> None:
         # two compiled calls, not one: measured faster than the same loops in one function
         # (the compiler keeps the spring loop tighter on its own)
         _springs_one_block(x, v, i, j, k, l0, b, bool(damped), v_new)
-        _integrate_block(0, x, v, m, fixed, ops_kind, ops_x, ops_y, float(dt), blocks.starts,
-                         v_new, x_new, v_new)
+        _integrate_block(0, x, v, m, fixed, ops_kind, ops_x, ops_y, float(dt),
+                         np.array([0, fixed.size], np.int64), v_new, x_new, v_new)
+
+    if blocks.count == 1:
+        whole()
         return x_new, v_new
     # v_new holds the springs' sums until the block's particles are integrated (each entry
     # is read just before it is overwritten with the new velocity): no buffer of its own
 
     def run(threads: int) -> None:
+        if threads == 1:  # one block, not the split's blocks in turn (as in ``pairs_add``)
+            whole()
+            return
         with numba_threads(threads):
             _fused_parallel(x, v, m, fixed, i, j, k, l0, b, bool(damped), ops_kind, ops_x,
                             ops_y, float(dt), blocks.starts, blocks.offsets, blocks.pairs,
