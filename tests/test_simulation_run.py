@@ -74,3 +74,13 @@ def test_to_dataframe(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(builtins, "__import__", no_pandas)
     with pytest.raises(ImportError, match="needs pandas, which is not installed"):
         traj.to_dataframe()
+
+
+def test_momentum_is_the_sum_of_m_v_per_axis() -> None:
+    from fosssim.system import System
+
+    rng = np.random.default_rng(2)
+    x, v, m = rng.normal(size=2000), rng.normal(size=2000), rng.uniform(1, 2, 1000)
+    p = System.from_arrays(x, v, m).momentum(v)
+    assert p.shape == (2,)
+    np.testing.assert_allclose(p, [np.sum(m * v[0::2]), np.sum(m * v[1::2])], rtol=1e-13)

@@ -185,3 +185,21 @@ def test_spring_kernel_is_the_gradient_of_the_energy() -> None:
     fd = np.array([(f.energy(x + h * e, 0 * x) - f.energy(x - h * e, 0 * x)) / (2 * h)
                    for e in np.eye(x.size)])
     assert np.allclose(grad, fd, rtol=1e-6, atol=1e-6)
+
+
+@pytest.mark.parametrize("topology", ["cloth", "random"])
+def test_spring_energy_is_the_numpy_sum_bit_for_bit(topology: str) -> None:
+    if topology == "cloth":
+        x, i, j, n = cloth_pairs(40)
+        x = x + 0.01 * rng.normal(size=x.size)
+    else:
+        n = 500
+        i, j = random_pairs(n, 3000)
+        x = rng.normal(size=2 * n)
+    k, l0 = rng.uniform(1, 100, i.size), rng.uniform(0, 1, i.size)
+    d, l2 = pairs.differences(x, i, j)
+    numpy_energy = float(np.sum(0.5 * k * (np.sqrt(l2) - l0) ** 2))
+    assert float(np.sum(P.spring_energies(x, i, j, k, l0))) == numpy_energy
+    sys = System.from_arrays(x, 0 * x, np.ones(n), edges=np.stack([i, j], axis=1), forces=[
+        (SpringForce, {"edge": np.arange(i.size), "k": k, "l0": l0, "b": np.zeros(i.size)})])
+    assert sys.potential_energy(x, 0 * x) == numpy_energy

@@ -35,7 +35,11 @@ class UniformField(Force):
         raise NotImplementedError
 
     def energy(self, x: FloatArray, v: FloatArray) -> float:
-        return float(-sum(np.dot(self.w, x * np.tile(f, self.n)) for f in self.f))
+        # -sum_i w_i (fx x_i + fy y_i), as two weighted sums of one coordinate each: no
+        # (2N,) temporaries, and no BLAS call (a frame's plot reads it; 2 ms at N = 100,000)
+        w = self.w[0::2]
+        wx, wy = float(np.sum(w * x[0::2])), float(np.sum(w * x[1::2]))
+        return float(-sum(fx * wx + fy * wy for fx, fy in self.f))
 
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
         for f in self.f:  # one pass per element, vectorized over particles

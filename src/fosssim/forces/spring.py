@@ -59,8 +59,12 @@ class SpringForce(Force):
         return local_pattern(pair_dofs(self.i, self.j))
 
     def energy(self, x: FloatArray, v: FloatArray) -> float:
-        _, l, _ = pair_geometry(x, self.i, self.j)
-        return float(np.sum(0.5 * self.k * (l - self.l0) ** 2))
+        compiled = kernels.compiled()
+        if compiled is not None:  # the same terms, so the same sum (and no temporaries)
+            return float(np.sum(compiled.spring_energies(np.ascontiguousarray(x, np.float64),
+                                                         self.i, self.j, self.k, self.l0)))
+        _, l2 = pairs.differences(x, self.i, self.j)
+        return float(np.sum(0.5 * self.k * (np.sqrt(l2) - self.l0) ** 2))
 
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
         # +grad U on j is k (l - l0) n (+ damping); on i the opposite.

@@ -39,7 +39,7 @@ def _pool() -> ThreadPoolExecutor:
                                            thread_name_prefix="fosssim-kernels"))
     return _threads[0]
 
-__all__ = ["pairs_add", "allpairs_gravity_add", "symplectic_fused", "warm",
+__all__ = ["pairs_add", "allpairs_gravity_add", "symplectic_fused", "spring_energies", "warm",
            "SPRING", "GRAVITY", "MASS_FIELD", "UNIT_FIELD", "DRAG"]
 
 FloatArray = NDArray[np.float64]
@@ -326,6 +326,26 @@ def symplectic_fused(x: FloatArray, v: FloatArray, m: FloatArray, fixed: NDArray
     return x_new, v_new
 
 
+# ------------------------------------------------------------------ energies
+@_jit
+def spring_energies(x: FloatArray, i: IntArray, j: IntArray, k: FloatArray,
+                    l0: FloatArray) -> FloatArray:
+    """Each spring's U = k/2 (l - l0)^2, (K,): the numpy path's expression
+    ``0.5 * k * (l - l0) ** 2`` term by term (so ``np.sum`` of it gives its bits), without
+    its temporaries (a 317x317 cloth's energy: 15 ms in numpy, for a frame's plot)."""
+    out = np.empty(i.size)
+    for s in range(i.size):
+        a = i[s]
+        c = j[s]
+        if a < 0 or c < 0:  # never: as in ``_all_block``
+            continue
+        dx = x[2 * c] - x[2 * a]
+        dy = x[2 * c + 1] - x[2 * a + 1]
+        t = np.sqrt(dx * dx + dy * dy) - l0[s]
+        out[s] = 0.5 * k[s] * (t * t)
+    return out
+
+
 # ------------------------------------------------------------------ all-pairs gravitation
 TERMS = 256  # pairs a pass of _gravity_terms computes: its two buffers stay in L1
 
@@ -509,3 +529,4 @@ def warm(parallel: bool = True) -> None:
     cols = [np.array([0, 4], np.int64)] + ([np.array([0, 2, 4], np.int64)] if parallel else [])
     for c in cols:
         allpairs_gravity_add(x, m, 1.0, c, np.zeros(8))
+    spring_energies(x, i, j, p, p)
