@@ -28,6 +28,15 @@ def cloth_pairs(g: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     return x, edges[:, 0].copy(), edges[:, 1].copy(), len(m)
 
 
+def springs_of(topology: str, g: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """x (2N,), i, j and N: a jittered g x g cloth's springs, or 3000 random pairs of 500."""
+    if topology == "cloth":
+        x, i, j, n = cloth_pairs(g)
+        return x + 0.01 * rng.normal(size=x.size), i, j, n
+    i, j = random_pairs(500, 3000)
+    return rng.normal(size=1000), i, j, 500
+
+
 def forced_split(i: np.ndarray, j: np.ndarray, n: int, parts: int):  # type: ignore[no-untyped-def]
     """A split into ``parts`` blocks even where split() would keep one (small or scattered)."""
     import fosssim.kernels.blocks as B
@@ -45,13 +54,7 @@ def forced_split(i: np.ndarray, j: np.ndarray, n: int, parts: int):  # type: ign
 @pytest.mark.parametrize("parts", [1, 2, 3, 7])
 def test_spring_gradient_is_the_numpy_scatter_bit_for_bit(topology: str, damped: bool,
                                                           parts: int) -> None:
-    if topology == "cloth":
-        x, i, j, n = cloth_pairs(30)
-        x = x + 0.01 * rng.normal(size=x.size)
-    else:
-        n = 500
-        i, j = random_pairs(n, 3000)
-        x = rng.normal(size=2 * n)
+    x, i, j, n = springs_of(topology, 30)
     v = rng.normal(size=2 * n)
     k, l0, b = rng.uniform(1, 1e4, i.size), rng.uniform(0, 1, i.size), rng.uniform(0, 3, i.size)
     start = rng.normal(size=2 * n)
@@ -189,13 +192,7 @@ def test_spring_kernel_is_the_gradient_of_the_energy() -> None:
 
 @pytest.mark.parametrize("topology", ["cloth", "random"])
 def test_spring_energy_is_the_numpy_sum_bit_for_bit(topology: str) -> None:
-    if topology == "cloth":
-        x, i, j, n = cloth_pairs(40)
-        x = x + 0.01 * rng.normal(size=x.size)
-    else:
-        n = 500
-        i, j = random_pairs(n, 3000)
-        x = rng.normal(size=2 * n)
+    x, i, j, n = springs_of(topology, 40)
     k, l0 = rng.uniform(1, 100, i.size), rng.uniform(0, 1, i.size)
     d, l2 = pairs.differences(x, i, j)
     numpy_energy = float(np.sum(0.5 * k * (np.sqrt(l2) - l0) ** 2))
