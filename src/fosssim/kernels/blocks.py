@@ -3,13 +3,15 @@
 Each block owns particles ``[starts[t], starts[t+1])`` and visits the pairs that touch
 them, in pair order: ``pairs[offsets[t]:offsets[t+1]]`` (with one block, every pair:
 ``pairs`` is then empty and ``offsets`` is [0, K]). A block adds a pair's gradient to
-the ends it owns only (each listed pair carries its ends twice: ``gi``, ``gj`` to gather
-from, ``si``, ``sj`` relative to the block's first particle to add to, -1 for an end that
-another block owns; so a block's loop reads its pairs' ends in sequence, as the one-block
-loop does, and tests one sign an end: measured a quarter faster than looking the ends up
-through ``pairs`` and comparing them with the block's bounds), so each particle's sum has the terms, in the order, of the numpy
+the ends it owns only, so each particle's sum has the terms, in the order, of the numpy
 path's scatter (a CSR product whose rows sum in pair order), whatever the number of
 blocks: the number of blocks changes speed only, never results.
+
+Each listed pair carries its ends twice: ``gi``, ``gj`` to gather from, and ``si``, ``sj``
+relative to the block's first particle to add to (-1 for an end another block owns). So a
+block's loop reads its pairs' ends in sequence, as the one-block loop does, and tests one
+sign an end: on one thread, 13 % slower than the one-block loop, against 35 % when the ends
+were looked up through ``pairs`` and compared with the block's bounds.
 """
 
 from __future__ import annotations

@@ -338,6 +338,7 @@ def spring_energies(x: FloatArray, i: IntArray, j: IntArray, k: FloatArray,
         a = i[s]
         c = j[s]
         if a < 0 or c < 0:  # never: as in ``_all_block``
+            out[s] = 0.0
             continue
         dx = x[2 * c] - x[2 * a]
         dy = x[2 * c + 1] - x[2 * a + 1]
