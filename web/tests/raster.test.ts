@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { CPU_RASTER_MIN_PRIMITIVES, PixelLayer, chooseRaster, clipSegment, isSoftwareRenderer, over, packColors, stripEdges } from "../src/player/raster";
+import { CPU_RASTER_MIN_PRIMITIVES, PixelLayer, blend, chooseRaster, clipSegment, isSoftwareRenderer, over, packColors, stripEdges } from "../src/player/raster";
 
 const RED = packColors(new Float32Array([1, 0, 0]), 1)[0]!;
 /** Scene y up: with oy = h and s = 1, scene (x, y) is at pixel coordinates (x, h - y). */
@@ -337,5 +337,72 @@ describe("PixelLayer.lines, with edges wholly inside not clipped", () => {
     referenceLines(ref, xy, edges, colors, tf);
     expect(Array.from(fast.pixels).filter((p, k) => p !== ref.pixels[k]).length).toBe(0);
     expect(lit(fast).length).toBeGreaterThan(500);
+  });
+});
+
+describe("PixelLayer.lines, a cloth's short edges", () => {
+  it("gives the clipping loop's picture for edges a few pixels long in every direction, ends on pixel borders too", () => {
+    let seed = 4242;
+    const rand = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+    const w = 64;
+    const h = 48;
+    const g = 18; // a g x g grid 3 pixels apart, jittered; every fourth point on a pixel corner
+    const xy = new Float32Array(2 * g * g);
+    for (let r = 0; r < g; r++) {
+      for (let c = 0; c < g; c++) {
+        const k = r * g + c;
+        const snap = k % 4 === 0;
+        xy[2 * k] = 3 + 3.2 * c + (snap ? 0 : rand() - 0.5);
+        xy[2 * k + 1] = 2 + 2.4 * r + (snap ? 0 : rand() - 0.5);
+        if (snap) [xy[2 * k], xy[2 * k + 1]] = [Math.round(xy[2 * k]!), Math.round(xy[2 * k + 1]!)];
+      }
+    }
+    const pairs: number[] = [];
+    for (let r = 0; r < g; r++) {
+      for (let c = 0; c < g; c++) {
+        const k = r * g + c;
+        // Right, down, both diagonals, and back (each direction of the DDA), and a point's own.
+        for (const [dr, dc] of [[0, 1], [1, 0], [1, 1], [1, -1], [0, -1], [-1, 0], [-1, -1], [-1, 1], [0, 0]] as const) {
+          const rr = r + dr;
+          const cc = c + dc;
+          if (rr >= 0 && rr < g && cc >= 0 && cc < g) pairs.push(k, rr * g + cc);
+        }
+      }
+    }
+    const edges = Uint32Array.from(pairs);
+    const colors = Uint32Array.from({ length: pairs.length / 2 }, (_, e) => (0xff000000 | (e * 2654435761) % 0xffffff) >>> 0);
+    const tf = { ox: 0, oy: h, s: 1 };
+    const fast = new PixelLayer();
+    fast.resize(w, h);
+    fast.lines(xy, edges, colors, tf);
+    const ref = new PixelLayer();
+    ref.resize(w, h);
+    referenceLines(ref, xy, edges, colors, tf);
+    expect(Array.from(fast.pixels).filter((p, k) => p !== ref.pixels[k]).length).toBe(0);
+    expect(lit(fast).length).toBeGreaterThan(1000);
+  });
+});
+
+describe("blend", () => {
+  it("is round((colour * a + under * (255 - a)) / 255) in each byte, for every coverage", () => {
+    let seed = 99;
+    const rand = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+    for (let trial = 0; trial < 200; trial++) {
+      const c = [0, 1, 2].map(() => Math.floor(rand() * 256));
+      const d = [0, 1, 2, 3].map(() => Math.floor(rand() * 256));
+      if (trial < 4) c.fill(trial % 2 ? 255 : 0), d.fill(trial < 2 ? 255 : 0); // the extremes
+      const dst = ((d[3]! << 24) | (d[2]! << 16) | (d[1]! << 8) | d[0]!) >>> 0;
+      for (let a = 0; a <= 255; a++) {
+        const got = rgba(blend(c[0]! | (c[2]! << 16), c[1]! | (255 << 16), a, dst));
+        const want = [c[0]!, c[1]!, c[2]!, 255].map((v, k) => Math.round((v * a + d[k]! * (255 - a)) / 255));
+        expect(got).toEqual(want);
+      }
+    }
+  });
+
+  it("is what `over` does with the coverage rounded to 8 bits", () => {
+    expect(over(255, 0, 0, 0.5, 0)).toBe((blend(255, 255 << 16, 128, 0) >>> 0));
+    expect(rgba(over(255, 0, 0, 1, 0xff0000ff))).toEqual([255, 0, 0, 255]);
+    expect(over(10, 20, 30, 0, 0x12345678)).toBe(0x12345678);
   });
 });

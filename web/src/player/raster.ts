@@ -84,16 +84,32 @@ function clipInto(x0: number, y0: number, x1: number, y1: number, w: number, h: 
 }
 
 /**
- * Premultiplied "over" of opaque colour (r, g, b) at coverage `a` in (0, 1)
- * on packed pixel `dst`: out = colour * a + dst * (1 - a), alpha included.
+ * Premultiplied "over" of an opaque colour at coverage `a8` in [0, 255] (of 255) on packed
+ * pixel `dst`: each byte out = round((colour * a8 + dst * (255 - a8)) / 255), alpha
+ * included. `crb` is the colour's red and blue bytes (`c & 0xff00ff`), `cga` its green and
+ * alpha bytes shifted down (`(c >>> 8) & 0xff00ff`). Returns the packed pixel as int32.
+ *
+ * Two bytes a multiplication (16 bits apart: a product is at most 255 * 255, so they do not
+ * mix), and round(v / 255) as (t + (t >> 8)) >> 8 with t = v + 128, exact for v up to
+ * 255 * 255: a third of the time per pixel of four float channels.
+ */
+export function blend(crb: number, cga: number, a8: number, dst: number): number {
+  const k = 255 - a8;
+  // `| 0`: the sums are kept as int32 bit patterns (V8 would make doubles past 2^31).
+  let rb = (Math.imul(crb, a8) + Math.imul(dst & 0xff00ff, k) + 0x800080) | 0;
+  rb = (((rb + ((rb >>> 8) & 0xff00ff)) | 0) >>> 8) & 0xff00ff;
+  let ga = (Math.imul(cga, a8) + Math.imul((dst >>> 8) & 0xff00ff, k) + 0x800080) | 0;
+  ga = ((ga + ((ga >>> 8) & 0xff00ff)) | 0) & 0xff00ff00;
+  return rb | ga;
+}
+
+/**
+ * Premultiplied "over" of opaque colour (r, g, b) (bytes) at coverage `a` in [0, 1] on
+ * packed pixel `dst`: out = colour * a + dst * (1 - a), alpha included, with the coverage
+ * rounded to 8 bits (`blend`). Returns the packed pixel as uint32.
  */
 export function over(r: number, g: number, b: number, a: number, dst: number): number {
-  const k = 1 - a;
-  const or = (r * a + (dst & 255) * k + 0.5) | 0;
-  const og = (g * a + ((dst >>> 8) & 255) * k + 0.5) | 0;
-  const ob = (b * a + ((dst >>> 16) & 255) * k + 0.5) | 0;
-  const oa = (255 * a + (dst >>> 24) * k + 0.5) | 0;
-  return ((oa << 24) | (ob << 16) | (og << 8) | or) >>> 0;
+  return blend(r | (b << 16), g | (255 << 16), (a * 255 + 0.5) | 0, dst) >>> 0;
 }
 
 /**
@@ -116,6 +132,8 @@ export class PixelLayer {
   bytes = new Uint8Array(0);
   /** A clipped edge's parameter range (scratch, reused by every edge). */
   private readonly clip = new Float64Array(2);
+  /** Scratch for `toPixels`. */
+  private screen = new Float64Array(0);
 
   resize(width: number, height: number): void {
     if (width === this.width && height === this.height) return;
@@ -123,6 +141,18 @@ export class PixelLayer {
     this.height = height;
     this.pixels = new Uint32Array(width * height);
     this.bytes = new Uint8Array(this.pixels.buffer);
+  }
+
+  /** Device-pixel positions (2N, float64) of the scene points `xy` (2N), in scratch memory kept for the next call. */
+  private toPixels(xy: Float32Array, tf: PixelTransform): Float64Array {
+    if (this.screen.length < xy.length) this.screen = new Float64Array(xy.length);
+    const p = this.screen;
+    const { ox, oy, s } = tf;
+    for (let i = 0; i < xy.length; i += 2) {
+      p[i] = ox + xy[i]! * s;
+      p[i + 1] = oy - xy[i + 1]! * s;
+    }
+    return p;
   }
 
   /** Every pixel `color` (packed; default transparent). */
@@ -138,22 +168,60 @@ export class PixelLayer {
     const { width: w, height: h } = this;
     const pixels = asInt32(this.pixels); // see `discs`
     const cols = asInt32(colors);
-    const { ox, oy, s } = tf;
     const clip = this.clip;
+    // Each end's pixel position, worked out once a point (a point of a cloth ends four edges).
+    const p = this.toPixels(xy, tf);
     for (let e = 0, m = edges.length >> 1; e < m; e++) {
       const a = edges[2 * e]! << 1;
       const b = edges[2 * e + 1]! << 1;
-      const x0 = ox + xy[a]! * s;
-      const y0 = oy - xy[a + 1]! * s;
-      const x1 = ox + xy[b]! * s;
-      const y1 = oy - xy[b + 1]! * s;
+      const x0 = p[a]!;
+      const y0 = p[a + 1]!;
+      const x1 = p[b]!;
+      const y1 = p[b + 1]!;
+      const c = cols[e]!;
+      if (x0 >= 2 && x0 < w - 2 && y0 >= 2 && y0 < h - 2 && x1 >= 2 && x1 < w - 2 && y1 >= 2 && y1 < h - 2) {
+        // Most edges of a large scene: wholly inside, two pixels from each side. The DDA
+        // below steps as the clipping one does, pixel for pixel: one pixel a step along the
+        // major axis (dx / |dx| is exactly 1 or -1, so that axis is an integer counter), and
+        // it passes an end by less than a pixel on each axis (steps < len + 1, and the other
+        // axis moves at most a pixel a step): no pixel is outside, and none is tested.
+        const dx = x1 - x0;
+        const dy = y1 - y0;
+        const adx = Math.abs(dx);
+        const ady = Math.abs(dy);
+        if (adx >= ady) {
+          const iy = adx > 0 ? dy / adx : 0;
+          let k = Math.floor(y0) * w + Math.floor(x0);
+          let y = y0;
+          let fy = Math.floor(y);
+          const step = dx < 0 ? -1 : 1;
+          for (let n = Math.ceil(adx); n >= 0; n--) {
+            pixels[k] = c;
+            y += iy;
+            const gy = Math.floor(y);
+            k += step + (gy - fy) * w;
+            fy = gy;
+          }
+        } else {
+          const ix = dx / ady;
+          let x = x0;
+          let row = Math.floor(y0) * w;
+          const step = dy < 0 ? -w : w;
+          for (let n = Math.ceil(ady); n >= 0; n--) {
+            pixels[row + Math.floor(x)] = c;
+            x += ix;
+            row += step;
+          }
+        }
+        continue;
+      }
       let t0 = 0;
       let t1 = 1;
-      // Most edges of a large scene are wholly inside (no clipping: the range is [0, 1],
-      // and the comparisons are false for NaN, so both ends are finite) or wholly outside.
+      // Off the picture, or across its sides: clipped (the comparisons are false for NaN, so
+      // an edge with both ends finite and inside is never here).
+      if ((x0 < 0 && x1 < 0) || (y0 < 0 && y1 < 0) || (x0 >= w && x1 >= w) || (y0 >= h && y1 >= h)) continue;
+      if (!(Number.isFinite(x0) && Number.isFinite(y0) && Number.isFinite(x1) && Number.isFinite(y1))) continue;
       if (!(x0 >= 0 && x0 < w && y0 >= 0 && y0 < h && x1 >= 0 && x1 < w && y1 >= 0 && y1 < h)) {
-        if ((x0 < 0 && x1 < 0) || (y0 < 0 && y1 < 0) || (x0 >= w && x1 >= w) || (y0 >= h && y1 >= h)) continue;
-        if (!(Number.isFinite(x0) && Number.isFinite(y0) && Number.isFinite(x1) && Number.isFinite(y1))) continue;
         if (!clipInto(x0, y0, x1, y1, w, h, clip)) continue;
         t0 = clip[0]!;
         t1 = clip[1]!;
@@ -167,7 +235,6 @@ export class PixelLayer {
       const iy = len > 0 ? dy / len : 0;
       let x = x0 + dx * t0;
       let y = y0 + dy * t0;
-      const c = cols[e]!;
       for (let k = 0; k <= steps; k++) {
         const px = Math.floor(x);
         const py = Math.floor(y);
@@ -201,35 +268,31 @@ export class PixelLayer {
       const xb = Math.min(w - 1, Math.ceil(cx + reach - 0.5) - 1);
       const ya = Math.max(0, Math.floor(cy - reach - 0.5) + 1);
       const yb = Math.min(h - 1, Math.ceil(cy + reach - 0.5) - 1);
-      if (xa > xb || ya > yb) continue; // off the picture, or not a finite position
+      if (!(xa <= xb && ya <= yb)) continue; // off the picture, or not a finite position
+      // Pixel indices as int32 from here (in range now): V8 would otherwise keep them as
+      // doubles after a -0 from Math.floor, and convert at every pixel.
+      const x0 = xa | 0;
+      const x1 = xb | 0;
       const c = cols[i]!;
-      const cr = c & 255;
-      const cg = (c >> 8) & 255;
-      const cb = (c >> 16) & 255;
+      const crb = c & 0xff00ff;
+      const cg8 = (c >> 8) & 0xff00ff; // green and alpha
       const reach2 = reach * reach;
-      for (let py = ya; py <= yb; py++) {
-        const ddy = py + 0.5 - cy;
-        const row = py * w;
-        for (let px = xa; px <= xb; px++) {
-          const ddx = px + 0.5 - cx;
-          const d2 = ddx * ddx + ddy * ddy;
+      const ddx0 = x0 + 0.5 - cx;
+      let ddy = (ya | 0) + 0.5 - cy;
+      for (let row = (ya | 0) * w, end = (yb | 0) * w; row <= end; row += w, ddy += 1) {
+        const dy2 = ddy * ddy;
+        let ddx = ddx0;
+        for (let k = row + x0, kEnd = row + x1; k <= kEnd; k++, ddx += 1) {
+          const d2 = ddx * ddx + dy2;
           // Outside the disc's reach the coverage is 0: no square root needed (most of the
           // box of a disc a pixel or two across).
           if (d2 >= reach2) continue;
           const a = reach - Math.sqrt(d2);
-          if (a <= 0) continue;
           if (a >= 1) {
-            pixels[row + px] = c;
+            pixels[k] = c;
             continue;
           }
-          // `over`, inline and in int32 (a call per pixel and its uint32 result cost a third).
-          const dst = pixels[row + px]!;
-          const k = 1 - a;
-          const or = (cr * a + (dst & 255) * k + 0.5) | 0;
-          const og = (cg * a + ((dst >> 8) & 255) * k + 0.5) | 0;
-          const ob = (cb * a + ((dst >> 16) & 255) * k + 0.5) | 0;
-          const oa = (255 * a + (dst >>> 24) * k + 0.5) | 0;
-          pixels[row + px] = (oa << 24) | (ob << 16) | (og << 8) | or;
+          pixels[k] = blend(crb, cg8, (a * 255 + 0.5) | 0, pixels[k]!);
         }
       }
     }
