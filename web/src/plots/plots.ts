@@ -23,22 +23,39 @@ const HEIGHT = 160;
  */
 class PlayheadLine {
   readonly el = document.createElement("div");
+  /**
+   * The plotting area's width (CSS px), read when the chart is drawn: read at every frame,
+   * just after the line last moved, it would make the browser lay the page out each time.
+   */
+  private width = 0;
+  /** Where the line was put last (CSS px, to a quarter pixel; null: hidden; NaN: not yet). */
+  private at: number | null = NaN;
 
   constructor(private readonly plot: uPlot) {
     this.el.className = "playhead";
     plot.over.appendChild(this.el);
   }
 
+  /** Read the plotting area's size again (after the chart was drawn or resized). */
+  measure(): void {
+    this.width = this.plot.over.clientWidth;
+    this.at = NaN;
+  }
+
   /**
    * Put the line at time `t` (seconds), or hide it (no time). While playing,
    * the playhead runs up to a few refreshes ahead of the plotted data: the
-   * line then waits at the chart's right end, where the data ends.
+   * line then waits at the chart's right end, where the data ends. The page
+   * is only touched when the line moves by a quarter pixel or more (a long
+   * run's frames move it less than that).
    */
   place(t: number | null): void {
     const x = t === null ? NaN : this.plot.valToPos(t, "x");
-    const shown = Number.isFinite(x);
-    this.el.hidden = !shown;
-    if (shown) this.el.style.transform = `translateX(${Math.max(0, Math.min(this.plot.over.clientWidth, x))}px)`;
+    const at = Number.isFinite(x) ? Math.round(4 * Math.max(0, Math.min(this.width, x))) / 4 : null;
+    if (at === this.at) return;
+    this.at = at;
+    this.el.hidden = at === null;
+    if (at !== null) this.el.style.transform = `translateX(${at}px)`;
   }
 }
 
@@ -62,7 +79,7 @@ export class Plots {
     private readonly store: FrameStore,
   ) {
     // After each redraw (new data, a resize) the scale may have changed: put the line again.
-    const plugin: uPlot.Plugin = { hooks: { draw: () => this.placeLines() } };
+    const plugin: uPlot.Plugin = { hooks: { draw: () => this.placeLines(true) } };
     const common = (title: string, series: uPlot.Series[]): uPlot.Options => ({
       title,
       width: 300,
@@ -148,9 +165,13 @@ export class Plots {
     return this.big === this.energy ? "energy" : this.big === this.momentum ? "momentum" : null;
   }
 
-  private placeLines(): void {
+  /** Put the playhead lines where the playhead is; with `measure`, after reading the charts' sizes again. */
+  private placeLines(measure = false): void {
     // During construction the hook may run before the lines exist.
-    for (const line of this.lines ?? []) line.place(this.playheadT);
+    for (const line of this.lines ?? []) {
+      if (measure) line.measure();
+      line.place(this.playheadT);
+    }
   }
 
   resize(width: number): void {
