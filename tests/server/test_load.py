@@ -162,7 +162,9 @@ def test_twenty_sessions_running_user_code(tmp_path: Path) -> None:
                 os.killpg(server.pid, signal.SIGKILL)
                 server.wait(5)
     assert wait_no_workers(str(tmp)) == []
-    assert time.monotonic() - t0 < 60
+    # A guard against a hang, not a speed goal: twenty sandboxed workers start on two cores,
+    # which took 50-60 s on a busy day.
+    assert time.monotonic() - t0 < 150
 
 
 async def _run(url: str) -> list[Tally]:
