@@ -137,7 +137,8 @@ _TRACE_CATEGORIES = ["devtools.timeline", "v8", "blink", "cc", "toplevel", "viz"
 def thread_cpu(browser: Any, page: Any, seconds: float, top: int = 10) -> dict[str, Any]:
     """CPU time by thread of every Chromium process while the page plays, from a trace:
     ``{"received/s", "shown/s", "threads": [(process/thread, cpu ms per s, wall ms per s)],
-    "main": [(event, self cpu ms per s)]}`` (main: the page's main thread, by event).
+    "main": [(event, self cpu ms per s)], "browser": [...]}`` (main: the page's main thread,
+    browser: the browser process's, by event).
 
     Wall time counts the time a thread was preempted by other processes too; CPU time does
     not: on a machine shared with other work, CPU time per frame is what the same frame costs
@@ -161,16 +162,22 @@ def thread_cpu(browser: Any, page: Any, seconds: float, top: int = 10) -> dict[s
             by_thread.setdefault((e["pid"], e["tid"]), []).append(e)
     span = t1 - t0
     rows: list[tuple[str, float, float]] = []
-    main: dict[str, float] = {}
+    # The busiest thread of each name: the page's main thread, the browser process's.
+    busiest: dict[str, tuple[float, dict[str, float]]] = {}
     for key, evs in by_thread.items():
         cpu, wall, self_cpu = _thread_times(evs)
         name = f"{procs.get(key[0], key[0])}/{threads.get(key, '?')}"
         rows.append((name, cpu / span, wall / span))
-        if threads.get(key) == "CrRendererMain" and cpu > sum(main.values()):
-            main = {k: v / span for k, v in self_cpu.items()}
+        thread = threads.get(key, "?")
+        if cpu > busiest.get(thread, (-1.0, {}))[0]:
+            busiest[thread] = (cpu, {k: v / span for k, v in self_cpu.items()})
     rows.sort(key=lambda r: -r[1])
+
+    def ranked(thread: str) -> list[tuple[str, float]]:
+        return sorted(busiest.get(thread, (0.0, {}))[1].items(), key=lambda kv: -kv[1])[:top]
+
     return {"received/s": (f1 - f0) / span, "shown/s": (n1 - n0) / span, "threads": rows[:top],
-            "main": sorted(main.items(), key=lambda kv: -kv[1])[:top]}
+            "main": ranked("CrRendererMain"), "browser": ranked("CrBrowserMain")}
 
 
 def _thread_times(evs: list[dict[str, Any]]) -> tuple[float, float, dict[str, float]]:
@@ -352,6 +359,9 @@ def main() -> int:
             print(f"  {cpu:8.1f} {wall:8.1f} {cpu / per:8.2f}  {nm}")
         print("  the page's main thread by event (self cpu ms/s; FunctionCall: the page's script):")
         for nm, ms in traced["main"]:
+            print(f"  {ms:8.1f}           {ms / per:8.2f}  {nm}")
+        print("  the browser process's main thread by event (self cpu ms/s):")
+        for nm, ms in traced["browser"]:
             print(f"  {ms:8.1f}           {ms / per:8.2f}  {nm}")
     print(f"cloth, walls and a path: whole picture on the CPU canvas: {boxed_raster['cpuCanvas']}")
     print(f"WebGL: {raster['renderer']} (software: {raster['software']}); the cloth's thin edges "
