@@ -15,6 +15,11 @@ function lit(layer: PixelLayer): [number, number][] {
   return out;
 }
 
+/** Numbers in [0, 1) from a linear congruential generator: the same sequence on every run. */
+function seeded(seed: number): () => number {
+  return () => (seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648;
+}
+
 function rgba(p: number): [number, number, number, number] {
   return [p & 255, (p >>> 8) & 255, (p >>> 16) & 255, p >>> 24];
 }
@@ -240,8 +245,7 @@ function referenceDiscs(layer: PixelLayer, xy: Float32Array, radii: Float32Array
 
 describe("PixelLayer.discs, visiting only the pixels a disc can cover", () => {
   it("gives the picture of the whole-box loop, pixel for pixel, for random discs of every size", () => {
-    let seed = 12345;
-    const rand = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+    const rand = seeded(12345);
     const w = 40;
     const h = 30;
     const n = 400;
@@ -301,10 +305,23 @@ function referenceLines(layer: PixelLayer, xy: Float32Array, edges: Uint32Array,
   }
 }
 
+/** The edges drawn by `lines` and by `referenceLines` on two w x h layers (scene y up, a
+ * pixel a unit): the first layer, once the two agree pixel for pixel. */
+function linesLikeReference(w: number, h: number, xy: Float32Array, edges: Uint32Array, colors: Uint32Array): PixelLayer {
+  const tf = { ox: 0, oy: h, s: 1 };
+  const fast = new PixelLayer();
+  fast.resize(w, h);
+  fast.lines(xy, edges, colors, tf);
+  const ref = new PixelLayer();
+  ref.resize(w, h);
+  referenceLines(ref, xy, edges, colors, tf);
+  expect(Array.from(fast.pixels).filter((p, k) => p !== ref.pixels[k]).length).toBe(0);
+  return fast;
+}
+
 describe("PixelLayer.lines, with edges wholly inside not clipped", () => {
   it("gives the picture of clipping every edge, pixel for pixel: inside, across the sides, outside, not finite", () => {
-    let seed = 777;
-    const rand = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+    const rand = seeded(777);
     const w = 50;
     const h = 40;
     const n = 600;
@@ -328,22 +345,14 @@ describe("PixelLayer.lines, with edges wholly inside not clipped", () => {
     }
     edges[0] = 5; // the NaN and infinite particles' edges
     edges[2] = 6;
-    const tf = { ox: 0, oy: h, s: 1 };
-    const fast = new PixelLayer();
-    fast.resize(w, h);
-    fast.lines(xy, edges, colors, tf);
-    const ref = new PixelLayer();
-    ref.resize(w, h);
-    referenceLines(ref, xy, edges, colors, tf);
-    expect(Array.from(fast.pixels).filter((p, k) => p !== ref.pixels[k]).length).toBe(0);
+    const fast = linesLikeReference(w, h, xy, edges, colors);
     expect(lit(fast).length).toBeGreaterThan(500);
   });
 });
 
 describe("PixelLayer.lines, a cloth's short edges", () => {
   it("gives the clipping loop's picture for edges a few pixels long in every direction, ends on pixel borders too", () => {
-    let seed = 4242;
-    const rand = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+    const rand = seeded(4242);
     const w = 64;
     const h = 48;
     const g = 18; // a g x g grid 3 pixels apart, jittered; every fourth point on a pixel corner
@@ -371,22 +380,14 @@ describe("PixelLayer.lines, a cloth's short edges", () => {
     }
     const edges = Uint32Array.from(pairs);
     const colors = Uint32Array.from({ length: pairs.length / 2 }, (_, e) => (0xff000000 | (e * 2654435761) % 0xffffff) >>> 0);
-    const tf = { ox: 0, oy: h, s: 1 };
-    const fast = new PixelLayer();
-    fast.resize(w, h);
-    fast.lines(xy, edges, colors, tf);
-    const ref = new PixelLayer();
-    ref.resize(w, h);
-    referenceLines(ref, xy, edges, colors, tf);
-    expect(Array.from(fast.pixels).filter((p, k) => p !== ref.pixels[k]).length).toBe(0);
+    const fast = linesLikeReference(w, h, xy, edges, colors);
     expect(lit(fast).length).toBeGreaterThan(1000);
   });
 });
 
 describe("blend", () => {
   it("is round((colour * a + under * (255 - a)) / 255) in each byte, for every coverage", () => {
-    let seed = 99;
-    const rand = () => ((seed = (seed * 1103515245 + 12345) % 2147483648) / 2147483648);
+    const rand = seeded(99);
     for (let trial = 0; trial < 200; trial++) {
       const c = [0, 1, 2].map(() => Math.floor(rand() * 256));
       const d = [0, 1, 2, 3].map(() => Math.floor(rand() * 256));
