@@ -164,10 +164,23 @@ def test_contacts_are_drawn_as_they_happen_and_the_toggle_hides_them(page: Any, 
     assert shown > hidden + 50, (shown, hidden)
     page.check("#rb-contacts")
     page.wait_for_function("window.__rigid.drawnContacts() > 0")
+    # The plots' playhead lines stand at the shown frame: the last one, at the charts' right end.
+    page.wait_for_timeout(300)  # the plots take the last frames (five times a second)
+    for hidden, x, width in _playhead_lines(page):
+        assert not hidden and width > 100 and abs(x - width) < 1.5, (x, width)
     # scrubbing back to frame 0 shows its contacts: none
     page.locator("#rb-timeline").fill("0")
     page.wait_for_function("window.__rigid.drawnContacts() === 0")
     page.screenshot(path=str(shots / "rigid-contacts.png"))
+    for hidden, x, width in _playhead_lines(page):
+        assert not hidden and abs(x) < 1.5, (x, width)
+
+
+def _playhead_lines(page: Any) -> list[tuple[bool, float, float]]:
+    """Each chart's playhead line: (hidden, x from the plotting area's left, that area's width)."""
+    return [tuple(r) for r in page.evaluate("""() => Array.from(document.querySelectorAll('.uplot .u-over'))
+        .map((over) => { const line = over.querySelector('.playhead');
+            return [line.hidden, new DOMMatrix(getComputedStyle(line).transform).m41, over.clientWidth]; })""")]
 
 
 def test_a_free_polygon_clicked_counter_clockwise_is_stored_clockwise_and_hangs_on_a_spring(

@@ -7,6 +7,7 @@
 
 import uPlot from "uplot";
 import "uplot/dist/uPlot.min.css";
+import { PlayheadLine } from "../../plots/playhead";
 import type { RigidFrame } from "./codec";
 
 const REFRESH_MS = 200;
@@ -47,11 +48,12 @@ export class RigidPlots {
   private readonly momentum: uPlot;
   private lastRefresh = 0;
   private lastCount = -1;
-  private readonly marks: HTMLDivElement[] = [];
+  private readonly marks: PlayheadLine[];
   private markT: number | null = null;
 
   constructor(energyEl: HTMLElement, momentumEl: HTMLElement, private readonly series: RigidSeries) {
-    const plugin: uPlot.Plugin = { hooks: { draw: () => this.placeMarks() } };
+    // After each redraw (new data, a resize) the scale may have changed: put the lines again.
+    const plugin: uPlot.Plugin = { hooks: { draw: () => this.placeMarks(true) } };
     const common = (title: string, lines: uPlot.Series[]): uPlot.Options => ({
       title, width: 320, height: 130,
       legend: { show: true, live: false },
@@ -72,22 +74,18 @@ export class RigidPlots {
       { label: "py (kg·m/s)", stroke: "#c0392b", width: 1.5, points: { show: false } },
       { label: "L (kg·m²/s)", stroke: "#16a085", width: 1.5, points: { show: false } },
     ]), [[], [], [], []], momentumEl);
-    for (const p of [this.energy, this.momentum]) {
-      const el = document.createElement("div");
-      el.className = "playhead";
-      p.over.appendChild(el);
-      this.marks.push(el);
-    }
+    this.marks = [this.energy, this.momentum].map((p) => new PlayheadLine(p));
+    for (const line of this.marks) line.measure();
+    this.placeMarks();
   }
 
-  private placeMarks(): void {
-    const plots = [this.energy, this.momentum];
-    (this.marks ?? []).forEach((el, k) => {
-      const p = plots[k]!;
-      const x = this.markT === null ? NaN : p.valToPos(this.markT, "x");
-      el.hidden = !Number.isFinite(x);
-      if (Number.isFinite(x)) el.style.transform = `translateX(${Math.max(0, Math.min(p.over.clientWidth, x))}px)`;
-    });
+  /** Put the lines at the shown frame's time; with `measure`, after reading the charts' sizes again. */
+  private placeMarks(measure = false): void {
+    // During construction the hook may run before the lines exist.
+    for (const line of this.marks ?? []) {
+      if (measure) line.measure();
+      line.place(this.markT);
+    }
   }
 
   resize(width: number): void {
