@@ -217,8 +217,8 @@ export class PixelLayer {
       }
       let t0 = 0;
       let t1 = 1;
-      // Off the picture, or across its sides: clipped (the comparisons are false for NaN, so
-      // an edge with both ends finite and inside is never here).
+      // Near the picture's sides, across them or off it: clipped, and each pixel tested (an end
+      // that is not finite fails every comparison above, so its edge comes here and is skipped).
       if ((x0 < 0 && x1 < 0) || (y0 < 0 && y1 < 0) || (x0 >= w && x1 >= w) || (y0 >= h && y1 >= h)) continue;
       if (!(Number.isFinite(x0) && Number.isFinite(y0) && Number.isFinite(x1) && Number.isFinite(y1))) continue;
       if (!(x0 >= 0 && x0 < w && y0 >= 0 && y0 < h && x1 >= 0 && x1 < w && y1 >= 0 && y1 < h)) {
