@@ -17,15 +17,19 @@ import {
   type ServerMessage,
 } from "./protocol";
 import { decodeFrameHeader, frameKind, type FrameHeader } from "./header";
+import type { Bounds } from "./player/view";
 
 /**
  * One decoded binary frame. `xy`: the positions (float32, length 2N; a view of the
  * message's bytes for float32 frames);
- * `strain` the strain of the scene's constant strain triangles (float32, length T, often 0).
+ * `strain` the strain of the scene's constant strain triangles (float32, length T, often 0);
+ * `box` the box of the positions as the server sent it with a Q16 frame (null for float32
+ * frames), so that nothing needs to scan a large frame for its bounds.
  */
 export interface Frame extends FrameHeader {
   xy: Float32Array;
   strain: Float32Array;
+  box: Bounds | null;
 }
 
 /**
@@ -36,9 +40,10 @@ export interface Frame extends FrameHeader {
  *
  * Kind FRAME_KIND_POSITIONS carries float32 positions (`xy` views the message's
  * bytes); FRAME_KIND_POSITIONS_Q16 (large scenes) 16-bit fractions of the frame's
- * box, unpacked here into a new float32 `xy`.
+ * box, unpacked here into `into` (2N float32: where the frame store keeps the frame,
+ * see `FrameStore.nextPositions`) or, without it, into a new array.
  */
-export function decodeFrame(buffer: ArrayBuffer, n: number, triangles = 0): Frame {
+export function decodeFrame(buffer: ArrayBuffer, n: number, triangles = 0, into?: Float32Array): Frame {
   const view = new DataView(buffer);
   const kind = buffer.byteLength >= 4 ? frameKind(view) : -1;
   const q16 = kind === FRAME_KIND_POSITIONS_Q16;
@@ -51,10 +56,11 @@ export function decodeFrame(buffer: ArrayBuffer, n: number, triangles = 0): Fram
   }
   if (kind !== FRAME_KIND_POSITIONS && !q16) throw new Error(`unknown frame kind ${kind}`);
   // float32 needs 4-byte alignment; the header is 48 bytes so a fresh buffer aligns.
-  const xy = q16 ? unpackQ16(buffer, FRAME_OFFSETS.positions, n) : new Float32Array(buffer, FRAME_OFFSETS.positions, 2 * n);
+  const xy = q16 ? unpackQ16(buffer, FRAME_OFFSETS.positions, n, into) : new Float32Array(buffer, FRAME_OFFSETS.positions, 2 * n);
   // Strain follows the positions (4-byte aligned as they are).
   const strain = new Float32Array(buffer, FRAME_OFFSETS.positions + positionBytes, triangles);
-  return { ...decodeFrameHeader(view), xy, strain };
+  const box = q16 ? q16Bounds(buffer, FRAME_OFFSETS.positions, n) : null;
+  return { ...decodeFrameHeader(view), xy, strain, box };
 }
 
 /**
@@ -62,7 +68,7 @@ export function decodeFrame(buffer: ArrayBuffer, n: number, triangles = 0): Fram
  * float64 x0, y0, sx, sy, then uint16 q[2N]; x = x0 + q[2i] sx, y = y0 + q[2i+1] sy
  * (worked in float64, then rounded once to float32).
  */
-export function unpackQ16(buffer: ArrayBuffer, offset: number, n: number): Float32Array {
+export function unpackQ16(buffer: ArrayBuffer, offset: number, n: number, into?: Float32Array): Float32Array {
   const box = new DataView(buffer, offset, Q16_BOX_BYTES);
   const x0 = box.getFloat64(0, true);
   const y0 = box.getFloat64(8, true);
@@ -70,12 +76,37 @@ export function unpackQ16(buffer: ArrayBuffer, offset: number, n: number): Float
   const sy = box.getFloat64(24, true);
   // The payload is little-endian, as Uint16Array reads it on every browser's platform.
   const q = new Uint16Array(buffer, offset + Q16_BOX_BYTES, 2 * n);
-  const xy = new Float32Array(2 * n);
+  if (into && into.length < 2 * n) throw new RangeError(`room for ${into.length / 2} positions, not ${n}`);
+  const xy = into ?? new Float32Array(2 * n);
   for (let i = 0; i < 2 * n; i += 2) {
     xy[i] = x0 + q[i]! * sx;
     xy[i + 1] = y0 + q[i + 1]! * sy;
   }
   return xy;
+}
+
+/**
+ * The box of the unpacked positions of a Q16 payload (what `unpackQ16` gives, in float32)
+ * without reading them: the server maps each axis's smallest coordinate to 0 and its
+ * largest to 65535. An axis whose coordinates are all equal has step 1 and every q 0;
+ * only with step exactly 1 is that axis's largest q read to tell the two apart.
+ */
+export function q16Bounds(buffer: ArrayBuffer, offset: number, n: number): Bounds | null {
+  if (n === 0) return null;
+  const box = new DataView(buffer, offset, Q16_BOX_BYTES);
+  const q = new Uint16Array(buffer, offset + Q16_BOX_BYTES, 2 * n);
+  const [xs, ys] = [0, 1].map((axis) => {
+    const x0 = box.getFloat64(8 * axis, true);
+    const s = box.getFloat64(16 + 8 * axis, true);
+    let top = 65535;
+    if (s === 1) {
+      top = 0;
+      for (let i = axis; i < 2 * n; i += 2) top = Math.max(top, q[i]!);
+    }
+    // Rounded to float32 as the positions are: the box holds them exactly.
+    return [Math.fround(x0), Math.fround(x0 + top * s)];
+  }) as [[number, number], [number, number]];
+  return { minX: xs[0], minY: ys[0], maxX: xs[1], maxY: ys[1] };
 }
 
 export interface ConnectionHandlers {

@@ -14,6 +14,7 @@
  */
 
 import type { Frame } from "./connection";
+import type { Bounds } from "./player/view";
 
 /** The most frames a chunk holds; a chunk holds framesPerChunk * (2N + T) float32. */
 const FRAMES_PER_CHUNK = 256;
@@ -65,6 +66,8 @@ export class FrameStore {
   readonly total = new Column();
   readonly momentumX = new Column();
   readonly momentumY = new Column();
+  /** Each frame's box as the server sent it (NaN where it sent none): minX, minY, maxX, maxY. */
+  private readonly boxes = [new Column(), new Column(), new Column(), new Column()] as const;
   /** Frames dropped from the front to respect the memory budget. */
   dropped = 0;
   private chunks: Float32Array[] = [];
@@ -90,13 +93,33 @@ export class FrameStore {
     this.triangles = triangles;
     this.maxAbsStrain = 0;
     this.strainChunks = [];
-    for (const c of [this.step, this.t, this.kinetic, this.potential, this.total, this.momentumX, this.momentumY]) {
-      c.length = 0;
-    }
+    for (const c of this.columns()) c.length = 0;
     this.chunks = [];
     this.offset = 0;
     this.dropped = 0;
     this.perChunk = framesPerChunk(2 * n + triangles);
+  }
+
+  /** Every per-frame column. */
+  private columns(): Column[] {
+    return [this.step, this.t, this.kinetic, this.potential, this.total, this.momentumX, this.momentumY, ...this.boxes];
+  }
+
+  /**
+   * Where the next frame's 2N positions will be kept (a view of the store's memory):
+   * a frame decoded into it is pushed without a copy. (A frame that starts the run over
+   * is copied to where the new run begins.)
+   */
+  nextPositions(): Float32Array {
+    const size = 2 * this.n;
+    const slot = this.offset + this.count;
+    const chunkIndex = Math.floor(slot / this.perChunk);
+    if (chunkIndex === this.chunks.length) {
+      this.chunks.push(new Float32Array(this.perChunk * size));
+      this.strainChunks.push(new Float32Array(this.perChunk * this.triangles));
+    }
+    const within = slot % this.perChunk;
+    return this.chunks[chunkIndex]!.subarray(within * size, (within + 1) * size);
   }
 
   /**
@@ -107,15 +130,11 @@ export class FrameStore {
     const last = this.count > 0 ? this.step.data[this.count - 1]! : -1;
     if (frame.step <= last) this.clear(this.n);
     const size = 2 * this.n;
-    const slot = this.offset + this.count;
-    const chunkIndex = Math.floor(slot / this.perChunk);
     const tris = this.triangles;
-    if (chunkIndex === this.chunks.length) {
-      this.chunks.push(new Float32Array(this.perChunk * size));
-      this.strainChunks.push(new Float32Array(this.perChunk * tris));
-    }
-    const within = slot % this.perChunk;
-    this.chunks[chunkIndex]!.set(frame.xy.subarray(0, size), within * size);
+    const dst = this.nextPositions();
+    const chunkIndex = Math.floor((this.offset + this.count) / this.perChunk);
+    const within = (this.offset + this.count) % this.perChunk;
+    if (frame.xy.buffer !== dst.buffer || frame.xy.byteOffset !== dst.byteOffset) dst.set(frame.xy.subarray(0, size));
     if (tris > 0) {
       const strain = frame.strain.subarray(0, tris);
       this.strainChunks[chunkIndex]!.set(strain, within * tris);
@@ -128,6 +147,11 @@ export class FrameStore {
     this.total.push(frame.kinetic + frame.potential);
     this.momentumX.push(frame.momentumX);
     this.momentumY.push(frame.momentumY);
+    const b = frame.box;
+    this.boxes[0].push(b ? b.minX : NaN);
+    this.boxes[1].push(b ? b.minY : NaN);
+    this.boxes[2].push(b ? b.maxX : NaN);
+    this.boxes[3].push(b ? b.maxY : NaN);
     this.enforceBudget();
   }
 
@@ -139,6 +163,13 @@ export class FrameStore {
     const chunk = this.chunks[Math.floor(slot / this.perChunk)]!;
     const within = slot % this.perChunk;
     return chunk.subarray(within * size, (within + 1) * size);
+  }
+
+  /** The box of kept frame `k`'s positions as the server sent it, or null when it sent none. */
+  box(k: number): Bounds | null {
+    if (k < 0 || k >= this.count) throw new RangeError(`frame ${k} is not stored (0..${this.count - 1})`);
+    const [minX, minY, maxX, maxY] = this.boxes.map((c) => c.data[k]!);
+    return Number.isNaN(minX) ? null : { minX: minX!, minY: minY!, maxX: maxX!, maxY: maxY! };
   }
 
   /** Strain (float32, length T) of kept frame `k`; empty without triangles. A view, not a copy. */
@@ -203,9 +234,7 @@ export class FrameStore {
       this.chunks.shift();
       this.strainChunks.shift();
       this.offset = 0;
-      for (const c of [this.step, this.t, this.kinetic, this.potential, this.total, this.momentumX, this.momentumY]) {
-        c.dropFirst(drop);
-      }
+      for (const c of this.columns()) c.dropFirst(drop);
       this.dropped += drop;
     }
   }

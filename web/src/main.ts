@@ -471,7 +471,10 @@ class App {
         this.compare.onFrame(buffer); // a comparison's run (or a late one of a comparison ended)
         return;
       }
-      this.store.push(decodeFrame(buffer, this.loaded.n, this.loaded.triangles.length));
+      const n = this.loaded.n;
+      // Decoded straight into the store's memory (100,000 particles: no 0.8 MB array a frame).
+      const into = this.store.n === n ? this.store.nextPositions() : undefined;
+      this.store.push(decodeFrame(buffer, n, this.loaded.triangles.length, into));
     } catch (err) {
       this.showProblems([String(err)], "A frame from the server could not be read");
     } finally {

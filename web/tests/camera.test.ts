@@ -63,6 +63,20 @@ describe("Camera", () => {
     expect(cam.runBounds.maxX).toBeCloseTo(19.9 + 0.5, 5);
   });
 
+  it("takes a frame's box from the server, widened by the largest radius, without reading its positions", () => {
+    const boxes = [{ minX: 0, minY: 0, maxX: 1, maxY: 1 }, { minX: -3, minY: 0.5, maxX: 0.5, maxY: 6 }];
+    const boxed: FrameSource = {
+      count: 2,
+      dropped: 0,
+      positions: () => { throw new Error("read the positions"); },
+      box: (k: number) => boxes[k]!,
+    };
+    const cam = new Camera(view());
+    cam.restart(null, [], false);
+    cam.absorb(boxed, Float32Array.of(0.1, 0.25, 0.2));
+    expect(cam.runBounds).toEqual({ minX: -3.25, minY: -0.25, maxX: 1.25, maxY: 6.25 });
+  });
+
   it("keeps the scene's own viewport while the run stays inside it", () => {
     const v = view();
     const cam = new Camera(v);

@@ -28,6 +28,37 @@ describe("FrameStore", () => {
     expect(Array.from(store.positions(599))).toEqual([5990, 5991]);
   });
 
+  it("keeps a frame decoded into nextPositions without copying it, and where a reset moves it", () => {
+    const store = new FrameStore();
+    store.clear(1);
+    const frame = (s: number, xy: Float32Array) =>
+      ({ step: s, t: s, kinetic: 0, potential: 0, momentumX: 0, momentumY: 0, xy, strain: new Float32Array(0), box: null });
+    for (let s = 0; s < 300; s++) {
+      const slot = store.nextPositions();
+      slot.set([s, -s]);
+      store.push(frame(s, slot));
+    }
+    expect(Array.from(store.positions(0))).toEqual([0, -0]);
+    expect(Array.from(store.positions(299))).toEqual([299, -299]);
+    // The next slot is handed out before the frame says it starts the run over.
+    const slot = store.nextPositions();
+    slot.set([7, 8]);
+    store.push(frame(0, slot));
+    expect(store.count).toBe(1);
+    expect(Array.from(store.positions(0))).toEqual([7, 8]);
+  });
+
+  it("keeps each frame's box as the server sent it, null where it sent none", () => {
+    const store = new FrameStore();
+    store.clear(1);
+    const box = { minX: -1, minY: -2, maxX: 3, maxY: 4 };
+    store.push({ step: 0, t: 0, kinetic: 0, potential: 0, momentumX: 0, momentumY: 0, xy: Float32Array.of(1, 1), strain: new Float32Array(0), box });
+    fill(store, [1], 1);
+    expect(store.box(0)).toEqual(box);
+    expect(store.box(1)).toBeNull();
+    expect(() => store.box(2)).toThrow(RangeError);
+  });
+
   it("starts over when a frame's step is not after the last (the run was reset)", () => {
     const store = new FrameStore();
     store.clear(2);
@@ -89,7 +120,7 @@ describe("FrameStore chunks of large frames", () => {
     for (let s = 0; s < 14; s++) {
       xy[0] = s;
       xy[2 * n - 1] = -s;
-      store.push({ step: s, t: s, kinetic: 0, potential: 0, momentumX: 0, momentumY: 0, xy, strain: new Float32Array(0) });
+      store.push({ step: s, t: s, kinetic: 0, potential: 0, momentumX: 0, momentumY: 0, xy, strain: new Float32Array(0), box: null });
     }
     // 14 frames in chunks of 3: the budget (40 MB, 2.8 chunks of 14.4 MB) keeps the last two chunks.
     expect(store.count).toBeLessThan(14);

@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { decodeFrame, unpackQ16 } from "../src/connection";
+import { decodeFrame, q16Bounds, unpackQ16 } from "../src/connection";
 import { FRAME_HEADER_BYTES, FRAME_KIND_POSITIONS_Q16, FRAME_OFFSETS, Q16_BOX_BYTES } from "../src/protocol";
 
 /** A Q16 frame as the server packs it: header, box (x0, y0, sx, sy), uint16 q[2N], float32 strain[T]. */
@@ -36,6 +36,29 @@ describe("16-bit position frames (large scenes)", () => {
   it("says a short frame is short, counting the box and 4 bytes a particle", () => {
     const buffer = q16Frame(1, [0, 0, 1, 1], [1, 2, 3, 4]);
     expect(() => decodeFrame(buffer, 3)).toThrow(`frame too short: ${buffer.byteLength} bytes, expected at least ${FRAME_HEADER_BYTES + Q16_BOX_BYTES + 12} for 3 particles`);
+  });
+
+  it("gives the box of the unpacked positions without reading them, a flat axis too", () => {
+    // As the server packs: each axis's smallest coordinate is q = 0 and its largest 65535.
+    const box: [number, number, number, number] = [-2.3, 10.1, 4.7 / 65535, 0.5 / 65535];
+    const q = [0, 300, 65535, 0, 32768, 65535, 17, 9];
+    const f = decodeFrame(q16Frame(7, box, q), 4);
+    const xs = Array.from(f.xy).filter((_, k) => k % 2 === 0);
+    const ys = Array.from(f.xy).filter((_, k) => k % 2 === 1);
+    expect(f.box).toEqual({ minX: Math.min(...xs), minY: Math.min(...ys), maxX: Math.max(...xs), maxY: Math.max(...ys) });
+    // All y equal: the server's step is 1 and every q 0; the box is flat there, not 65535 tall.
+    const flat = decodeFrame(q16Frame(8, [1, 4, 1 / 65535, 1], [0, 0, 65535, 0]), 2);
+    expect(flat.box).toEqual({ minX: 1, minY: 4, maxX: 2, maxY: 4 });
+    // A float32 frame carries no box; no particles, no box.
+    expect(q16Bounds(q16Frame(1, [0, 0, 1, 1], []), FRAME_HEADER_BYTES, 0)).toBeNull();
+  });
+
+  it("unpacks into the array it is given (the frame store's memory)", () => {
+    const into = new Float32Array(6).fill(-1);
+    const f = decodeFrame(q16Frame(7, [1, 2, 0.25, 0.125], [4, 8, 0, 0]), 2, 0, into.subarray(0, 4));
+    expect(f.xy.buffer).toBe(into.buffer);
+    expect(Array.from(into)).toEqual([2, 3, 1, 2, -1, -1]);
+    expect(() => decodeFrame(q16Frame(7, [1, 2, 0.25, 0.125], [4, 8, 0, 0]), 2, 0, new Float32Array(2))).toThrow(/room for 1 positions, not 2/);
   });
 
   it("unpackQ16 reads at any 8-byte aligned offset (a compare variant's frame is sliced first)", () => {

@@ -147,7 +147,7 @@ export class CompareRuns {
     store.push(frame);
     if (store.count > this.clock.count) {
       const ref = this.refStep(frame.t);
-      this.clock.push({ step: ref, t: ref * this.info.dt, kinetic: 0, potential: 0, momentumX: 0, momentumY: 0, xy: new Float32Array(0), strain: new Float32Array(0) });
+      this.clock.push({ step: ref, t: ref * this.info.dt, kinetic: 0, potential: 0, momentumX: 0, momentumY: 0, xy: new Float32Array(0), strain: new Float32Array(0), box: null });
     }
   }
 

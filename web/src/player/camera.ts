@@ -21,7 +21,7 @@
 
 import type { Viewport } from "../protocol";
 import {
-  boundsOfView, emptyBounds, extendByDiscs, extendByPoint, isEmpty, shows, union, viewOfBounds,
+  boundsOfView, emptyBounds, extendByBox, extendByDiscs, extendByPoint, isEmpty, shows, union, viewOfBounds,
   type Bounds, type View, type ViewState,
 } from "./view";
 
@@ -33,6 +33,8 @@ export interface FrameSource {
   /** Frames dropped from the front (the store's memory budget). */
   readonly dropped: number;
   positions(k: number): Float32Array;
+  /** The box of frame `k`'s positions when the server sent one (large scenes), else null. */
+  box?(k: number): Bounds | null;
 }
 
 /** Margin around the run's box (fraction of its size, each side) when it is first fitted. */
@@ -114,7 +116,9 @@ export class Camera {
 
   /**
    * Take in the frames that arrived since the last call (cheap: each frame is
-   * read once). A store that restarted (reset, a new run) restarts the box.
+   * read once, and a frame that came with its box is not read: its box widened
+   * by the largest radius, a box never smaller than its discs'). A store that
+   * restarted (reset, a new run) restarts the box.
    */
   absorb(store: FrameSource, radii: ArrayLike<number>): void {
     const total = store.dropped + store.count;
@@ -124,6 +128,35 @@ export class Camera {
     }
     if (total === this.seen || store.count === 0) return;
     const first = Math.max(0, this.seen - store.dropped);
+    if (store.box?.(store.count - 1)) {
+      const r = this.largestRadius(radii);
+      for (let k = first; k < store.count; k++) {
+        const b = store.box(k);
+        if (b) extendByBox(this.run, b, r);
+        else extendByDiscs(this.run, store.positions(k), radii);
+      }
+    } else {
+      this.absorbPositions(store, first, radii);
+    }
+    for (const [x, y] of this.halfplanePoints) extendByPoint(this.run, x, y);
+    this.seen = total;
+  }
+
+  /** The largest of `radii` (0 for none), worked out once for each array. */
+  private largestRadius(radii: ArrayLike<number>): number {
+    if (radii !== this.radiiOf) {
+      this.radiiOf = radii;
+      this.radiiMax = 0;
+      for (let i = 0; i < radii.length; i++) this.radiiMax = Math.max(this.radiiMax, radii[i]!);
+    }
+    return this.radiiMax;
+  }
+
+  private radiiOf: ArrayLike<number> | null = null;
+  private radiiMax = 0;
+
+  /** `absorb` reading the positions of stored frames `first`.. (a sample of them for very large scenes). */
+  private absorbPositions(store: FrameSource, first: number, radii: ArrayLike<number>): void {
     const count = store.count - first;
     const floats = count * store.positions(store.count - 1).length;
     // Very large scenes: read a sample of the new frames, always the newest.
@@ -131,8 +164,6 @@ export class Camera {
     for (let k = store.count - 1; k >= first; k -= stride) extendByDiscs(this.run, store.positions(k), radii);
     // The oldest new frame too, when the stride stepped over it (read once, not twice).
     if ((store.count - 1 - first) % stride !== 0) extendByDiscs(this.run, store.positions(first), radii);
-    for (const [x, y] of this.halfplanePoints) extendByPoint(this.run, x, y);
-    this.seen = total;
   }
 
   /**

@@ -169,6 +169,12 @@ export function extendByPoint(b: Bounds, x: number, y: number): Bounds {
   return b;
 }
 
+/** `b` grown to hold box `box` widened by `margin` on each side (in place; returns `b`). */
+export function extendByBox(b: Bounds, box: Bounds, margin: number): Bounds {
+  extendByPoint(b, box.minX - margin, box.minY - margin);
+  return extendByPoint(b, box.maxX + margin, box.maxY + margin);
+}
+
 /** The union of two boxes (a new box). */
 export function union(a: Bounds, b: Bounds): Bounds {
   return { minX: Math.min(a.minX, b.minX), minY: Math.min(a.minY, b.minY), maxX: Math.max(a.maxX, b.maxX), maxY: Math.max(a.maxY, b.maxY) };
