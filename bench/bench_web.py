@@ -5,7 +5,9 @@ in the page the intervals between requestAnimationFrame callbacks
 (``window.__fosssim.frameTimes``) and the frames it received from the server,
 first for the two-particle spring demo (the baseline, same process, same
 browser), then for a cloth of 10,201 particles and 20,200 springs as the page
-draws it (on a software WebGL: on the CPU, see web/src/player/raster.ts), then
+draws it (on a software WebGL: on the CPU, see web/src/player/raster.ts; a big
+scene's picture painted in a worker, see web/src/player/painter.ts), then for the
+same cloth painted on the page's main thread (``setOffThread('off')``), then
 for the same cloth drawn by WebGL alone (``setRaster('gpu')``), then for the cloth
 between four walls (halfplanes) with a particle's path. Also times
 the cloth's stepping in this process and the frames the server sends a plain
@@ -315,6 +317,11 @@ def main() -> int:
                 hot = profile(page, args.seconds)
             if args.trace:
                 traced = thread_cpu(browser, page, args.seconds)
+            # The same cloth painted on the page's main thread (no painting worker).
+            page.evaluate("window.__fosssim.setOffThread('off')")
+            page.wait_for_timeout(500)
+            rows.append(("cloth, painted on main", *measure(page, args.seconds)))
+            page.evaluate("window.__fosssim.setOffThread('auto')")
             # The same cloth with every primitive drawn by WebGL (no CPU pixel layer).
             page.evaluate("window.__fosssim.setRaster('gpu')")
             page.wait_for_timeout(500)
@@ -367,7 +374,7 @@ def main() -> int:
     print(f"WebGL: {raster['renderer']} (software: {raster['software']}); the cloth's thin edges "
           f"{'and' if raster['cpuDiscs'] else 'but not'} small discs drawn on the CPU: "
           f"{raster['cpuEdges']}/{raster['cpuDiscs']}, whole picture on the CPU canvas: "
-          f"{raster['cpuCanvas']}")
+          f"{raster['cpuCanvas']}, painted in a worker: {raster['offThread']}")
     for name, secs in loads.items():
         print(f"{name} load (send, check, build, first frames): {secs:.2f} s")
     print(f"cloth stepping (a step and its frame) in this process: {rate:.1f} steps/s; "

@@ -128,3 +128,45 @@ def test_png_export_of_a_cpu_drawn_picture_shows_it(page: Any, shots: Path) -> N
     page.wait_for_timeout(200)
     assert page.evaluate("window.__fosssim.raster.cpuCanvas")
     assert page.locator("#view-cpu").is_visible()
+
+
+def _read(page: Any, redraw: bool) -> np.ndarray:
+    """The picture on the canvas (``redraw``: painted again on the page's thread first), (H, W, 3)."""
+    import base64
+    pic = page.evaluate(f"window.__fosssim.readPicture({'true' if redraw else 'false'})")
+    rgba = np.frombuffer(base64.b64decode(pic["data"]), dtype=np.uint8).reshape(pic["height"], pic["width"], 4)
+    return rgba[:, :, :3].astype(int)
+
+
+def test_a_picture_painted_in_the_worker_is_the_one_painted_on_the_page(page: Any, shots: Path) -> None:
+    """Big scenes are painted in a worker (web/src/player/painter.ts); forced on here for a small
+    one, the pictures it sends back reach the canvas while the run plays, and the last one is,
+    pixel for pixel, the picture of the same frame painted on the page's main thread."""
+    scene = grid_scene(extras=True)  # a moving particle and its path: a stale picture would differ
+    page.wait_for_function(READY, timeout=30_000)
+    page.evaluate("window.__fosssim.setOffThread('on')")
+    page.evaluate("(s) => window.__fosssim.loadScene(s, true)", scene)
+    page.wait_for_function(READY + f" && window.__fosssim.positions().length === {2 * len(scene['particles'])}"
+                           " && window.__fosssim.step > 20", timeout=60_000)
+    shown = page.evaluate("window.__fosssim.framesShown")
+    page.wait_for_function(f"window.__fosssim.framesShown > {shown + 5}", timeout=30_000)
+    raster = page.evaluate("window.__fosssim.raster")
+    assert raster["cpuCanvas"] and raster["offThread"], raster
+    page.keyboard.press(" ")  # pause: the last frame's picture comes from the worker
+    page.wait_for_timeout(300)
+    page.wait_for_function("!window.__fosssim.raster.painting", timeout=10_000)
+    from_worker = _read(page, redraw=False)
+    on_page = _read(page, redraw=True)
+    assert from_worker.shape == on_page.shape
+    differ = int((from_worker != on_page).any(axis=2).sum())
+    assert differ == 0, f"{differ} pixels differ between the worker's picture and the page's"
+    # The picture shows the scene, path included (not a blank or stale canvas).
+    y_path = page.evaluate("window.__fosssim.positions()")[-1] - 0.5
+    sx, sy = screen(page, -30, y_path)
+    assert np.abs(from_worker[sy, sx] - PATH_RGB).max() < 30, from_worker[sy, sx]
+    check_picture(page, from_worker.astype(float), "worker")
+    # Painting on the page's thread again: no worker picture follows.
+    page.evaluate("window.__fosssim.setOffThread('off')")
+    page.keyboard.press(" ")
+    page.wait_for_timeout(300)
+    assert not page.evaluate("window.__fosssim.raster.offThread")

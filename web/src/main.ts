@@ -23,7 +23,7 @@ import { WebmRecorder, canvasPng, recordGif } from "./io/media";
 import { Controls } from "./player/controls";
 import { drawingOf, initialPositions, type Drawing } from "./player/drawing";
 import { Playback } from "./player/playback";
-import { Renderer, type StrainFill } from "./player/renderer";
+import { Renderer, type OffThreadMode, type StrainFill } from "./player/renderer";
 import type { RasterMode } from "./player/raster";
 import { strainRange } from "./player/strain";
 import { StrainBar } from "./player/strainbar";
@@ -97,7 +97,7 @@ class App {
   /** What the workspace file `sceneName` held when opened or last saved (null: not a workspace file). */
   sceneVersion: string | null = null;
   framesReceived = 0;
-  /** Animation frames that drew a frame other than the one drawn before (frames that reached the screen). */
+  /** Pictures of a frame other than the one shown before that reached the canvas (frames that reached the screen). */
   framesShown = 0;
   private lastShownStep = -1;
   /** Main-thread time by phase (`player/perf.ts`), for the benchmark. */
@@ -124,6 +124,11 @@ class App {
 
   constructor() {
     this.renderer = new Renderer(this.canvas, $<HTMLCanvasElement>("#view-cpu"));
+    this.renderer.onShown = (step) => {
+      if (step === this.lastShownStep) return;
+      this.lastShownStep = step;
+      this.framesShown++;
+    };
     // ?raster=cpu|gpu forces how thin edges and small discs are drawn (default: auto).
     const raster = new URLSearchParams(location.search).get("raster");
     if (raster === "cpu" || raster === "gpu" || raster === "auto") this.renderer.rasterMode = raster;
@@ -806,7 +811,7 @@ class App {
     const shown = this.playback.index;
     this.renderer.singleCanvas = true;
     try {
-      const blob = await recordGif(this.canvas, this.store.count, (k) => this.drawFrame(k), {
+      const blob = await recordGif(this.canvas, this.store.count, (k) => this.drawFrame(k, true), {
         onProgress: (done, total) => (button.textContent = `GIF ${Math.round((100 * done) / total)}%`),
       });
       download(blob, `${this.baseName()}.gif`);
@@ -814,7 +819,7 @@ class App {
       button.textContent = "GIF";
       button.disabled = false;
       this.renderer.singleCanvas = false;
-      this.drawFrame(shown);
+      this.drawFrame(shown, true);
     }
   }
 
@@ -882,15 +887,11 @@ class App {
     return this.store.positions(Math.min(this.playback.index, this.store.count - 1));
   }
 
-  private drawFrame(k: number): void {
+  /** Stored frame `k` drawn; `now`: on the canvas when this returns (else a big scene's picture may come a moment later, from the painting worker). */
+  private drawFrame(k: number, now = false): void {
     if (!this.drawing || k >= this.store.count) return;
     const paths = this.drawing.paths.map((p) => this.store.trail(k, p.particle, p.points));
-    this.renderer.draw(this.store.positions(k), this.view, paths, this.strainFill(k), k);
-    const step = this.store.stepAt(k);
-    if (step !== this.lastShownStep) {
-      this.lastShownStep = step;
-      this.framesShown++;
-    }
+    this.renderer.draw(this.store.positions(k), this.view, paths, this.strainFill(k), k, { step: this.store.stepAt(k), now });
   }
 
   /** Whether the run has reached the scene's duration: the newest frame is its last step. */
@@ -941,7 +942,7 @@ class App {
     if (editing) {
       if (drawing) this.renderer.draw(this.draftPositions, this.view, []);
     } else {
-      this.drawFrame(this.playback.index);
+      this.drawFrame(this.playback.index, force);
     }
     // The overlay canvas is only touched when it shows something or must be cleared:
     // a canvas written to is painted and composited again, which costs a frame's budget
@@ -1066,9 +1067,10 @@ class App {
       /**
        * The picture as drawn now, read back from the canvas that shows it (the WebGL one, or
        * the CPU one when the whole picture is drawn there): RGB rows from the top, base64.
+       * `redraw` false: what is on the canvas, as painted last (by the painting worker, maybe).
        */
-      readPicture: () => {
-        app.draw(true);
+      readPicture: (redraw = true) => {
+        if (redraw) app.draw(true);
         const r = app.renderer;
         const cpu = $<HTMLCanvasElement>("#view-cpu");
         const w = app.canvas.width;
@@ -1090,7 +1092,14 @@ class App {
       /** How thin edges and small discs are drawn: the mode (settable), the GL renderer, and what the last frame did. */
       get raster() {
         const r = app.renderer;
-        return { mode: r.rasterMode, renderer: r.rendererName, software: r.software, cpuEdges: r.lastCpu.edges, cpuDiscs: r.lastCpu.discs, cpuCanvas: r.lastCpu.whole };
+        return {
+          mode: r.rasterMode, renderer: r.rendererName, software: r.software, cpuEdges: r.lastCpu.edges, cpuDiscs: r.lastCpu.discs,
+          cpuCanvas: r.lastCpu.whole, offThread: r.lastCpu.offThread, offThreadMode: r.offThreadMode, painting: r.painting,
+        };
+      },
+      /** When whole CPU pictures are painted in the worker: "auto" (big scenes), "on", "off". */
+      setOffThread: (mode: OffThreadMode) => {
+        app.renderer.offThreadMode = mode;
       },
       setRaster: (mode: RasterMode) => {
         app.renderer.rasterMode = mode;

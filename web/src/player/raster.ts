@@ -143,6 +143,15 @@ export class PixelLayer {
     this.bytes = new Uint8Array(this.pixels.buffer);
   }
 
+  /** Paint into `memory` (width * height * 4 bytes, e.g. memory moved here from another thread) from now on. */
+  use(memory: ArrayBuffer, width: number, height: number): void {
+    if (memory.byteLength !== 4 * width * height) throw new RangeError(`${memory.byteLength} bytes for ${width}x${height} pixels`);
+    this.width = width;
+    this.height = height;
+    this.pixels = new Uint32Array(memory);
+    this.bytes = new Uint8Array(memory);
+  }
+
   /** Device-pixel positions (2N, float64) of the scene points `xy` (2N), in scratch memory kept for the next call. */
   private toPixels(xy: Float32Array, tf: PixelTransform): Float64Array {
     if (this.screen.length < xy.length) this.screen = new Float64Array(xy.length);

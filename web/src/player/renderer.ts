@@ -13,7 +13,8 @@
  * layer by `raster.ts` instead: the same picture at a fraction of the cost.
  * When that layer can hold the whole picture (background, halfplanes and
  * paths are drawn there too; only strain colours need WebGL), it is put on a
- * 2D canvas laid over this one and WebGL draws nothing; otherwise it is
+ * 2D canvas laid over this one and WebGL draws nothing (a big scene's picture
+ * is then painted in a worker while the page goes on, see `painter.ts`); otherwise it is
  * uploaded as one texture and drawn over the WebGL edges, under the WebGL
  * discs. Otherwise no per-particle or per-edge work happens on the CPU.
  * Constant strain triangles, when shown, are filled under the edges and
@@ -29,7 +30,8 @@ export interface StrainFill {
 
 import type { Drawing, RGB } from "./drawing";
 import { Overlays, discTriangles, edgeQuads, paintTracks2d, tracksAt } from "./overlays";
-import { chooseRaster, isSoftwareRenderer, packColors, PixelLayer, stripEdges, type PixelTransform, type RasterMode } from "./raster";
+import { HALFPLANE_LINE_PX, HALFPLANE_TINT, OffThreadPainter, Painter, paintSceneOf, type PaintJob, type PaintPort, type PaintScene } from "./painter";
+import { chooseRaster, isSoftwareRenderer, type PixelLayer, type PixelTransform, type RasterMode } from "./raster";
 import { CAPSULE_FS, CAPSULE_VS, DISC_FS, DISC_VS, FLAT_FS, FLAT_VS, LAYER_FS, LAYER_VS, POINT_FS, POINT_VS, TRI_FS, TRI_VS } from "./shaders";
 import { triangleColors } from "./strain";
 import type { View } from "./view";
@@ -43,10 +45,32 @@ const POINT_DIAMETER_PX = 48;
 /** Discs up to this diameter on screen (device pixels) may be drawn by the CPU pixel layer. */
 const CPU_DISC_DIAMETER_PX = 16;
 const TEX_WIDTH = 2048;
-/** A halfplane's solid side is tinted with its colour at this opacity... */
-const HALFPLANE_TINT = 0.18;
-/** ...and its boundary is a line this wide (CSS pixels) on that side. */
-const HALFPLANE_LINE_PX = 1.5;
+/**
+ * From this many thin edges plus small discs a picture drawn wholly on the CPU is
+ * painted in a worker (`offThread` "auto"): below it painting takes a few milliseconds
+ * and a worker would only add its messages and a frame of delay.
+ */
+export const PAINT_OFF_THREAD_MIN = 50_000;
+
+/** Whether whole CPU pictures are painted in a worker: always, never, or for big scenes. */
+export type OffThreadMode = "auto" | "on" | "off";
+
+/** How `draw` is to show its picture. */
+export interface DrawOptions {
+  /** The picture must be on the canvas when `draw` returns (an export, a test reading it): no worker. */
+  now?: boolean;
+  /** Passed to `onShown` once the picture is on the canvas. */
+  step?: number;
+}
+
+/** What a picture painted in the worker is shown with once it comes back. */
+interface OffThreadTag {
+  drawing: Drawing;
+  frame: number;
+  tf: PixelTransform;
+  dpr: number;
+  step: number | undefined;
+}
 
 function compile(gl: WebGL2RenderingContext, vs: string, fs: string): WebGLProgram {
   const program = gl.createProgram()!;
@@ -139,17 +163,27 @@ export class Renderer {
   /** The WebGL renderer's name (as the browser reports it) and whether it is a software rasteriser. */
   readonly rendererName: string;
   readonly software: boolean;
-  /** Whether the last frame drew its thin edges / small discs on the CPU. */
-  lastCpu = { edges: false, discs: false, whole: false };
-  private readonly layer = new PixelLayer();
+  /** Whether the last frame drew its thin edges / small discs on the CPU, and whether in the worker. */
+  lastCpu = { edges: false, discs: false, whole: false, offThread: false };
+  /** When a whole CPU picture is painted in a worker (`PAINT_OFF_THREAD_MIN`). */
+  offThreadMode: OffThreadMode = "auto";
+  /** Called with `DrawOptions.step` when a picture is on the canvas (at once, or when the worker's comes back). */
+  onShown: ((step: number) => void) | null = null;
+  private readonly painter = new Painter();
+  /** Whether the painting worker is painting a picture now. */
+  get painting(): boolean {
+    return this.offThread?.painting ?? false;
+  }
+  private paintScene: PaintScene | null = null;
+  /** The worker painting whole CPU pictures: made when first wanted; null once it failed. */
+  private offThread: OffThreadPainter<OffThreadTag> | null | undefined = undefined;
+  /** The drawing and size of the picture on the CPU canvas (null when none is): the worker paints only over one. */
+  private cpuShown: { drawing: Drawing; width: number; height: number } | null = null;
   private readonly layerProgram: WebGLProgram;
   private readonly layerTexture: WebGLTexture;
   private layerTexSize: [number, number] = [0, 0];
   private readonly layerVao: WebGLVertexArrayObject;
   private readonly layerSampler: WebGLUniformLocation | null;
-  private packedColors: Uint32Array = new Uint32Array(0);
-  private packedEdgeColors: Uint32Array = new Uint32Array(0);
-  private packedPathColors: Uint32Array = new Uint32Array(0);
 
   /**
    * Draw everything on `canvas` (never on the CPU canvas): for exports, which
@@ -158,10 +192,6 @@ export class Renderer {
   singleCanvas = false;
   private readonly cpuCtx: CanvasRenderingContext2D | null;
   private cpuImage: ImageData | null = null;
-  /** The CPU canvas's background and halfplanes, for the drawing and view key they were drawn for. */
-  private backdrop = new Uint32Array(0);
-  private backdropOf: Drawing | null = null;
-  private backdropKey = "";
 
   /**
    * `canvas` takes the WebGL drawing; `cpuCanvas`, when given, lies over it
@@ -274,9 +304,9 @@ export class Renderer {
     gl.bindVertexArray(this.lineVao);
     gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, drawing.edges, gl.STATIC_DRAW);
     gl.bindVertexArray(null);
-    this.packedColors = packColors(drawing.colors, drawing.n);
-    this.packedEdgeColors = packColors(drawing.edgeColors, drawing.edges.length / 2);
-    this.packedPathColors = packColors(Float32Array.from(drawing.paths.flatMap((p) => [...p.color])), drawing.paths.length);
+    this.paintScene = paintSceneOf(drawing);
+    this.painter.setScene(this.paintScene);
+    this.offThread?.setScene(this.paintScene);
     this.maxRadius = drawing.radii.reduce((a, b) => Math.max(a, b), 0);
     this.maxEdgeRadius = drawing.edgeRadii.reduce((a, b) => Math.max(a, b), 0);
     // Lines are drawn in one colour: only when every edge has the same.
@@ -310,21 +340,42 @@ export class Renderer {
    * `fill`, the drawing's triangles filled by their strain; `frame`, the frame
    * store's index of `positions`, is where the overlay tracks are read (negative: none drawn).
    */
-  draw(positions: Float32Array, view: View, paths: Float32Array[], fill: StrainFill | null = null, frame = -1): void {
-    const gl = this.gl;
+  draw(positions: Float32Array, view: View, paths: Float32Array[], fill: StrainFill | null = null, frame = -1, options: DrawOptions = {}): void {
     const d = this.drawing;
-    const bg = d ? d.background : [1, 1, 1];
     const plan = d ? this.plan(d, view) : null;
     const shown = fill !== null && d !== null && d.triangles.length > 0;
     const whole = plan !== null && d !== null && plan.cpuDiscs && (plan.edgeCount === 0 || plan.cpuEdges) &&
       !shown && this.cpuCtx !== null && !this.singleCanvas;
-    this.lastCpu = { edges: plan?.cpuEdges ?? false, discs: plan?.cpuDiscs ?? false, whole };
+    this.lastCpu = { edges: plan?.cpuEdges ?? false, discs: plan?.cpuDiscs ?? false, whole, offThread: false };
     if (this.cpuCanvas && this.cpuCanvas.hidden === whole) this.cpuCanvas.hidden = !whole;
     if (whole) {
-      this.drawCpuCanvas(d, positions, view, paths, plan.cpuEdges);
-      this.paintOverlays(d, frame, view);
+      const job = this.paintJob(d, positions, view, paths, plan.cpuEdges, true, true);
+      const primitives = (plan.cpuEdges ? plan.edgeCount : 0) + d.n;
+      const tag: OffThreadTag = { drawing: d, frame, tf: job.tf, dpr: job.dpr, step: options.step };
+      const worker = options.now ? null : this.offThreadFor(d, primitives);
+      if (worker) {
+        this.lastCpu.offThread = true;
+        worker.request(job, tag);
+        return;
+      }
+      this.offThread?.cancel();
+      const layer = this.painter.paint(job);
+      if (!this.cpuImage || this.cpuImage.data.buffer !== layer.bytes.buffer) {
+        // The layer's pixels are opaque here, so premultiplied and straight RGBA are the same bytes.
+        this.cpuImage = new ImageData(new Uint8ClampedArray(layer.bytes.buffer), layer.width, layer.height);
+      }
+      this.showCpuPicture(this.cpuImage, tag);
       return;
     }
+    this.cpuShown = null;
+    this.drawWebgl(d, plan, positions, view, paths, shown ? fill : null, frame);
+    if (options.step !== undefined) this.onShown?.(options.step);
+  }
+
+  /** The picture drawn by WebGL (with the pixel layer as a texture where `plan` says); `fill` when triangles are filled. */
+  private drawWebgl(d: Drawing | null, plan: DrawPlan | null, positions: Float32Array, view: View, paths: Float32Array[], fill: StrainFill | null, frame: number): void {
+    const gl = this.gl;
+    const bg = d ? d.background : [1, 1, 1];
     gl.viewport(0, 0, this.canvas.width, this.canvas.height);
     gl.clearColor(bg[0]!, bg[1]!, bg[2]!, 1);
     gl.clear(gl.COLOR_BUFFER_BIT);
@@ -335,7 +386,7 @@ export class Renderer {
     const minRadius = MIN_RADIUS_PX / view.scale;
 
     this.drawHalfplanes(d, view, toClip);
-    if (shown) this.drawTriangles(d, positions, fill, toClip);
+    if (fill) this.drawTriangles(d, positions, fill, toClip);
     paths.forEach((points, k) => {
       const color = d.paths[k]?.color ?? [0, 0, 0];
       this.drawFlat(points, gl.LINE_STRIP, toClip, [...color, 1] as [number, number, number, number]);
@@ -381,7 +432,7 @@ export class Renderer {
       gl.bindVertexArray(this.capsuleVao);
       gl.drawArraysInstanced(gl.TRIANGLE_STRIP, 0, 4, edgeCount);
     }
-    if (cpuEdges || cpuDiscs) this.drawLayer(this.paintLayer(d, xy, view, [], cpuEdges, cpuDiscs, false));
+    if (cpuEdges || cpuDiscs) this.drawLayer(this.painter.paint(this.paintJob(d, xy, view, [], cpuEdges, cpuDiscs, false)));
     if (glPoints) {
       gl.useProgram(this.point);
       gl.uniformMatrix3fv(this.u.point.toClip, false, toClip);
@@ -409,13 +460,11 @@ export class Renderer {
     }
   }
 
-  /** The overlay tracks on the CPU canvas, over the picture drawn there. */
-  private paintOverlays(d: Drawing, frame: number, view: View): void {
+  /** The overlay tracks on the CPU canvas, over the picture drawn there (for its frame and transform). */
+  private paintOverlays(d: Drawing, frame: number, tf: PixelTransform, dpr: number): void {
     const frames = tracksAt(this.overlays, frame, d);
     if (frames.length === 0 || !this.cpuCtx) return;
-    const dpr = this.dpr(view);
-    const s = view.scale * dpr;
-    paintTracks2d(this.cpuCtx, frames, { ox: this.canvas.width / 2 - view.cx * s, oy: this.canvas.height / 2 + view.cy * s, s }, MIN_RADIUS_PX * dpr);
+    paintTracks2d(this.cpuCtx, frames, tf, MIN_RADIUS_PX * dpr);
   }
 
   /** Device pixels per CSS pixel of the canvas in `view`. */
@@ -440,61 +489,56 @@ export class Renderer {
     };
   }
 
-  /** The whole picture drawn on the CPU (see paintLayer) and put on the CPU canvas. */
-  private drawCpuCanvas(d: Drawing, positions: Float32Array, view: View, paths: Float32Array[], edges: boolean): void {
-    const xy = positions.subarray(0, Math.min(positions.length, 2 * d.n));
-    const layer = this.paintLayer(d, xy, view, paths, edges, true, true);
-    if (!this.cpuImage || this.cpuImage.width !== layer.width || this.cpuImage.height !== layer.height) {
-      // The layer's pixels are opaque here, so premultiplied and straight RGBA are the same bytes.
-      this.cpuImage = new ImageData(new Uint8ClampedArray(layer.bytes.buffer), layer.width, layer.height);
-    }
-    this.cpuCtx!.putImageData(this.cpuImage, 0, 0);
-  }
-
-  /**
-   * The pixel layer at the canvas's size with, in this order: with `opaque`
-   * the background and halfplanes (kept from the last frame while the view
-   * stays), else transparency; the `paths`; thin edges; small discs.
-   */
-  private paintLayer(d: Drawing, xy: Float32Array, view: View, paths: Float32Array[], edges: boolean, discs: boolean, opaque: boolean): PixelLayer {
-    const layer = this.layer;
+  /** What the painter paints for this frame at the canvas's size (see `PaintJob`). */
+  private paintJob(d: Drawing, positions: Float32Array, view: View, paths: Float32Array[], edges: boolean, discs: boolean, opaque: boolean): PaintJob {
     const w = this.canvas.width;
     const h = this.canvas.height;
     const dpr = this.dpr(view);
     const s = view.scale * dpr;
-    const tf = { ox: w / 2 - view.cx * s, oy: h / 2 + view.cy * s, s };
-    if (layer.width !== w || layer.height !== h) {
-      layer.resize(w, h);
-      this.cpuImage = null; // both were made of the old memory
-      this.backdropOf = null;
-    }
-    if (opaque) this.paintBackdrop(d, tf, dpr);
-    else layer.clear(0);
-    paths.forEach((points, k) => {
-      const count = points.length >> 1;
-      const color = this.packedPathColors[k] ?? 0xff000000; // opaque black, as WebGL draws a path without one
-      layer.lines(points, stripEdges(count), new Uint32Array(Math.max(0, count - 1)).fill(color), tf);
-    });
-    if (edges) layer.lines(xy, d.edges, this.packedEdgeColors, tf);
-    if (discs) layer.discs(xy, d.radii, this.packedColors, MIN_RADIUS_PX * dpr, tf);
-    return layer;
+    return {
+      width: w, height: h, dpr, minRadiusPx: MIN_RADIUS_PX * dpr,
+      tf: { ox: w / 2 - view.cx * s, oy: h / 2 + view.cy * s, s },
+      xy: positions.subarray(0, Math.min(positions.length, 2 * d.n)), paths, edges, discs, opaque,
+    };
   }
 
-  /** The background and halfplanes into the layer: drawn again only when the drawing or the view changed. */
-  private paintBackdrop(d: Drawing, tf: PixelTransform, dpr: number): void {
-    const layer = this.layer;
-    const key = `${tf.ox}|${tf.oy}|${tf.s}|${layer.width}|${layer.height}|${dpr}`;
-    if (this.backdropOf === d && this.backdropKey === key) {
-      layer.pixels.set(this.backdrop);
-      return;
+  /** The worker to paint this whole CPU picture in, or null to paint it here (see `PAINT_OFF_THREAD_MIN`). */
+  private offThreadFor(d: Drawing, primitives: number): OffThreadPainter<OffThreadTag> | null {
+    const wanted = this.offThreadMode === "on" || (this.offThreadMode === "auto" && primitives >= PAINT_OFF_THREAD_MIN);
+    // Only over a picture of this drawing at this size: the first one (a new scene, a new
+    // size, the CPU canvas shown again) is painted here, so the canvas never shows another.
+    const shown = this.cpuShown;
+    if (!wanted || shown?.drawing !== d || shown.width !== this.canvas.width || shown.height !== this.canvas.height) return null;
+    if (this.offThread === undefined) this.offThread = this.startOffThread();
+    return this.offThread;
+  }
+
+  private startOffThread(): OffThreadPainter<OffThreadTag> | null {
+    try {
+      const worker = new Worker(new URL("./paintWorker.ts", import.meta.url), { type: "module" });
+      worker.onerror = (event) => {
+        console.warn("the painting worker failed; pictures are painted on the page's thread", event.message);
+        this.offThread = null;
+      };
+      const painter = new OffThreadPainter<OffThreadTag>(worker as unknown as PaintPort, (pixels, w, h, tag) => {
+        // A picture for a scene, size or way of drawing that is no longer the current one is dropped.
+        if (tag.drawing !== this.drawing || !this.lastCpu.whole || w !== this.canvas.width || h !== this.canvas.height) return;
+        this.showCpuPicture(new ImageData(new Uint8ClampedArray(pixels), w, h), tag);
+      });
+      if (this.paintScene) painter.setScene(this.paintScene);
+      return painter;
+    } catch (err) {
+      console.warn("no painting worker; pictures are painted on the page's thread", err);
+      return null;
     }
-    layer.clear(packColors(Float32Array.from(d.background), 1)[0]!);
-    for (const h of d.halfplanes) {
-      layer.halfplane(h.px, h.py, h.nx, h.ny, packColors(Float32Array.from(h.color), 1)[0]!, HALFPLANE_TINT, HALFPLANE_LINE_PX * dpr, tf);
-    }
-    this.backdrop = layer.pixels.slice();
-    this.backdropOf = d;
-    this.backdropKey = key;
+  }
+
+  /** A whole CPU picture onto the CPU canvas, its overlay tracks over it. */
+  private showCpuPicture(image: ImageData, tag: OffThreadTag): void {
+    this.cpuCtx!.putImageData(image, 0, 0);
+    this.paintOverlays(tag.drawing, tag.frame, tag.tf, tag.dpr);
+    this.cpuShown = { drawing: tag.drawing, width: image.width, height: image.height };
+    if (tag.step !== undefined) this.onShown?.(tag.step);
   }
 
   /** The pixel layer uploaded as one texture and laid (premultiplied) over the WebGL drawing. */
