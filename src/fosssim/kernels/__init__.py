@@ -60,14 +60,6 @@ def _threading_layer() -> None:
     the fast extra brings TBB with it: the kernels' thread split and its measurements were
     made on OpenMP, which is what numba picks without TBB. Set before numba starts its
     threads (at its first parallel call, or ``numba.get_num_threads``)."""
-    # GNU OpenMP's idle threads spin for their next parallel region for some 10-20 ms here
-    # (300,000 turns, its default): a server stepping a big scene between frames it sends
-    # (or a page's acks) kept a core 70-80 % busy waiting, which the browser beside it on the
-    # same machine then lacks. 10,000 turns still bridges the gaps between one step's
-    # kernels (no slower back to back: 283-289 against 282-304 steps/s, 317x317 cloth);
-    # between frames the threads sleep (20 % of a core at 15 ms pauses, not 71-78 %).
-    # CHOLMOD's OpenMP is the same library: set before either loads it.
-    os.environ.setdefault("GOMP_SPINCOUNT", "10000")
     if "NUMBA_THREADING_LAYER" in os.environ or "NUMBA_THREADING_LAYER_PRIORITY" in os.environ:
         return
     order = ["omp", "workqueue", "tbb"]
