@@ -56,3 +56,17 @@ def spring_cloth(g: int, k: float, stretch: float):  # type: ignore[no-untyped-d
         (SpringForce, {"edge": np.arange(n), "k": np.full(n, k), "l0": l0 * stretch,
                        "b": np.zeros(n)}),
         (SimpleGravity, {"fx": [0.0], "fy": [-9.81]})])
+
+
+# A parallel numba kernel, as source for a probe run in a fresh interpreter (numba's threads
+# and OpenMP's settings are fixed when they start, so they are tested in a process of their own).
+PARALLEL_SUM = """
+import numba, numpy as np
+
+@numba.njit(parallel=True)
+def total(a):
+    s = 0.0
+    for i in numba.prange(a.size):
+        s += a[i]
+    return s
+"""

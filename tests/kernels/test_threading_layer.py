@@ -8,20 +8,11 @@ import subprocess
 import sys
 
 import pytest
+from helpers import PARALLEL_SUM
 
 pytest.importorskip("numba")
 
-PROBE = """
-import numba, numpy as np
-import fosssim.kernels
-
-@numba.njit(parallel=True)
-def total(a):
-    s = 0.0
-    for i in numba.prange(a.size):
-        s += a[i]
-    return s
-
+PROBE = "import fosssim.kernels\n" + PARALLEL_SUM + """
 assert total(np.ones(1000)) == 1000.0
 print(numba.threading_layer())
 """

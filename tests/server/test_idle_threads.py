@@ -9,22 +9,11 @@ import subprocess
 import sys
 
 import pytest
+from helpers import PARALLEL_SUM
 
 pytest.importorskip("numba")
 
-PROBE = """
-import os, time
-import numba, numpy as np
-import fosssim.server
-import fosssim.kernels
-
-@numba.njit(parallel=True)
-def total(a):
-    s = 0.0
-    for i in numba.prange(a.size):
-        s += a[i]
-    return s
-
+PROBE = "import os, time\nimport fosssim.server\nimport fosssim.kernels\n" + PARALLEL_SUM + """
 a = np.ones(1_000_000)
 total(a)
 numba.set_num_threads(2)
