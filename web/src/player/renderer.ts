@@ -339,6 +339,8 @@ export class Renderer {
    * per path of the drawing, the line strip's points (2K float32 each); with
    * `fill`, the drawing's triangles filled by their strain; `frame`, the frame
    * store's index of `positions`, is where the overlay tracks are read (negative: none drawn).
+   * A big scene's whole CPU picture may reach the canvas a moment later, from the painting
+   * worker, unless `options.now`; `onShown` says when it is there.
    */
   draw(positions: Float32Array, view: View, paths: Float32Array[], fill: StrainFill | null = null, frame = -1, options: DrawOptions = {}): void {
     const d = this.drawing;
