@@ -65,8 +65,9 @@ def measure(page: Any, seconds: float) -> tuple[dict[str, float], dict[str, floa
     """Frame intervals, frames received and frames shown over ``seconds`` of playing, and
     the page's main-thread milliseconds per second in each phase (``player/perf.ts``).
 
-    "new frames shown/s" counts the animation frames that drew a frame other than the one
-    drawn before: frames of the simulation that reached the screen. "frames recv/s" counts
+    "new frames shown/s" counts the pictures of a frame other than the one shown before that
+    reached the canvas (painted in the worker: when its picture came back): frames of the
+    simulation that reached the screen. "frames recv/s" counts
     the frames the page took into its store (every one of them is drawable: the timeline
     reaches it)."""
     page.evaluate("window.__fosssim.frameTimes.length = 0; window.__fosssim.resetPerf()")
