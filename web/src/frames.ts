@@ -111,15 +111,26 @@ export class FrameStore {
    * is copied to where the new run begins.)
    */
   nextPositions(): Float32Array {
-    const size = 2 * this.n;
     const slot = this.offset + this.count;
-    const chunkIndex = Math.floor(slot / this.perChunk);
-    if (chunkIndex === this.chunks.length) {
-      this.chunks.push(new Float32Array(this.perChunk * size));
+    if (Math.floor(slot / this.perChunk) === this.chunks.length) {
+      this.chunks.push(new Float32Array(this.perChunk * 2 * this.n));
       this.strainChunks.push(new Float32Array(this.perChunk * this.triangles));
     }
+    return this.positionsAt(slot);
+  }
+
+  /** The positions (2N) of slot `slot`, counted from the first chunk's start. */
+  private positionsAt(slot: number): Float32Array {
+    const size = 2 * this.n;
     const within = slot % this.perChunk;
-    return this.chunks[chunkIndex]!.subarray(within * size, (within + 1) * size);
+    return this.chunks[Math.floor(slot / this.perChunk)]!.subarray(within * size, (within + 1) * size);
+  }
+
+  /** The strain (T) of slot `slot`, counted from the first chunk's start. */
+  private strainAt(slot: number): Float32Array {
+    const tris = this.triangles;
+    const within = slot % this.perChunk;
+    return this.strainChunks[Math.floor(slot / this.perChunk)]!.subarray(within * tris, (within + 1) * tris);
   }
 
   /**
@@ -129,15 +140,12 @@ export class FrameStore {
   push(frame: Frame): void {
     const last = this.count > 0 ? this.step.data[this.count - 1]! : -1;
     if (frame.step <= last) this.clear(this.n);
-    const size = 2 * this.n;
     const tris = this.triangles;
     const dst = this.nextPositions();
-    const chunkIndex = Math.floor((this.offset + this.count) / this.perChunk);
-    const within = (this.offset + this.count) % this.perChunk;
-    if (frame.xy.buffer !== dst.buffer || frame.xy.byteOffset !== dst.byteOffset) dst.set(frame.xy.subarray(0, size));
+    if (frame.xy.buffer !== dst.buffer || frame.xy.byteOffset !== dst.byteOffset) dst.set(frame.xy.subarray(0, dst.length));
     if (tris > 0) {
       const strain = frame.strain.subarray(0, tris);
-      this.strainChunks[chunkIndex]!.set(strain, within * tris);
+      this.strainAt(this.offset + this.count).set(strain);
       for (const e of strain) this.maxAbsStrain = Math.max(this.maxAbsStrain, Math.abs(e));
     }
     this.step.push(frame.step);
@@ -158,11 +166,7 @@ export class FrameStore {
   /** Positions (float32, length 2N) of kept frame `k` (0 = oldest kept). A view, not a copy. */
   positions(k: number): Float32Array {
     if (k < 0 || k >= this.count) throw new RangeError(`frame ${k} is not stored (0..${this.count - 1})`);
-    const size = 2 * this.n;
-    const slot = this.offset + k;
-    const chunk = this.chunks[Math.floor(slot / this.perChunk)]!;
-    const within = slot % this.perChunk;
-    return chunk.subarray(within * size, (within + 1) * size);
+    return this.positionsAt(this.offset + k);
   }
 
   /** The box of kept frame `k`'s positions as the server sent it, or null when it sent none. */
@@ -175,10 +179,7 @@ export class FrameStore {
   /** Strain (float32, length T) of kept frame `k`; empty without triangles. A view, not a copy. */
   strain(k: number): Float32Array {
     if (k < 0 || k >= this.count) throw new RangeError(`frame ${k} is not stored (0..${this.count - 1})`);
-    const tris = this.triangles;
-    const slot = this.offset + k;
-    const within = slot % this.perChunk;
-    return this.strainChunks[Math.floor(slot / this.perChunk)]!.subarray(within * tris, (within + 1) * tris);
+    return this.strainAt(this.offset + k);
   }
 
   /** Simulation step of kept frame `k`. */
