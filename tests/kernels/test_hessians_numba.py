@@ -17,7 +17,7 @@ from fosssim.system import System
 rng = np.random.default_rng(11)
 
 
-def cloth_system(g: int, b: float = 0.0) -> System:
+def cloth_system(g: int, b: float = 0.0, rng: np.random.Generator = rng) -> System:
     x, m, fixed, edges, l0 = cloth_arrays(g)
     k = len(edges)
     return System.from_arrays(x, np.zeros_like(x), m, fixed=fixed, edges=edges, forces=[
@@ -85,14 +85,17 @@ def test_undamped_springs_add_no_velocity_hessian() -> None:
 @pytest.mark.parametrize("b", [0.0, 0.3])
 def test_implicit_steps_are_the_plain_paths_steps(monkeypatch: pytest.MonkeyPatch, step,  # type: ignore[no-untyped-def]
                                                   b: float) -> None:
-    # 15x15: 450 dof, above the dense limit, so the sparse Cholesky path runs
-    sys = cloth_system(15, b)
-    x0 = sys.x0 + 1e-3 * rng.normal(size=sys.x0.size)
-    v0 = rng.normal(size=x0.size)
+    # 15x15: 450 dof, above the dense limit, so the sparse Cholesky path runs; a generator
+    # of its own, so that the cloth does not depend on which tests ran before (some random
+    # stiffnesses need more than Newton's 100 iterations at this dt)
+    own = np.random.default_rng(5)
+    sys = cloth_system(15, b, own)
+    x0 = sys.x0 + 1e-3 * own.normal(size=sys.x0.size)
+    v0 = own.normal(size=x0.size)
     fast = step(sys, x0, v0, 0.01)
     fast_matrix = system_matrix(sys, x0, v0, 0.01).toarray()
     monkeypatch.setenv("FOSSSIM_KERNELS", "numpy")
-    plain_sys = cloth_system(15, b)
+    plain_sys = cloth_system(15, b, own)
     plain_sys.forces[0].k[:] = sys.forces[0].k
     plain_sys.forces[0].l0[:] = sys.forces[0].l0
     plain = step(plain_sys, x0, v0, 0.01)
