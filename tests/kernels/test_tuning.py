@@ -24,11 +24,22 @@ def drive(tuner: ThreadTuner, cost: dict[int, float], calls: int) -> list[int]:
 def test_the_tuner_keeps_the_faster_count_after_each_round() -> None:
     t = ThreadTuner(2)
     rounds = 1 + 2 * ThreadTuner.SAMPLES
-    picked = drive(t, {1: 1.0, 2: 3.0}, ThreadTuner.PERIOD)  # a loaded machine: one is faster
+    picked = drive(t, {1: 1.0, 2: 3.0}, ThreadTuner.EARLY)  # a loaded machine: one is faster
     assert picked[0] == 2 and sorted(picked[1:rounds]) == [1] * ThreadTuner.SAMPLES + [2] * ThreadTuner.SAMPLES
     assert set(picked[rounds:]) == {1} and t.best == 1
+    picked = drive(t, {1: 1.0, 2: 3.0}, ThreadTuner.PERIOD)  # the second round: the same
+    assert picked[0] == 1 and set(picked[rounds:]) == {1} and t.best == 1
     picked = drive(t, {1: 1.0, 2: 0.6}, ThreadTuner.PERIOD)  # the load went: two pay again
     assert picked[0] == 1 and set(picked[rounds:]) == {2} and t.best == 2
+
+
+def test_a_slow_start_is_measured_again_soon() -> None:
+    # the first round's calls on two threads pay for starting them: one looks faster
+    t = ThreadTuner(2)
+    drive(t, {1: 1.0, 2: 3.0}, ThreadTuner.EARLY)
+    assert t.best == 1
+    picked = drive(t, {1: 1.0, 2: 0.6}, ThreadTuner.PERIOD)  # long before PERIOD calls in all
+    assert t.best == 2 and set(picked[1 + 2 * ThreadTuner.SAMPLES:]) == {2}
 
 
 def test_more_threads_must_win_by_the_margin() -> None:

@@ -8,6 +8,9 @@ every step and the step runs several times slower than on one thread. So each sp
 a :class:`ThreadTuner` that times its own calls: every ``PERIOD`` calls, a round of
 ``SAMPLES`` calls on each count in turn (alternating, so that both see the same load),
 then the faster count (by the medians; more threads by a margin) until the next round.
+The first round is followed by a second one soon (``EARLY`` calls in): the first calls of
+a run also pay for loading the kernels, starting threads and touching fresh memory, which
+can make either count look slower than it is for the next ``PERIOD`` calls.
 """
 
 from __future__ import annotations
@@ -26,6 +29,9 @@ class ThreadTuner:
     SAMPLES = 3  # timed calls per count in a round: their median decides
     MARGIN = 0.1  # the share by which more threads must be faster to be chosen
     PERIOD = 256  # calls from one round's start to the next (a round costs 1 + 2 SAMPLES)
+    EARLY = 32  # the second round's start (measured: a 90,000-triangle sheet's first round
+    #             found one thread faster, 1.5 against 1.9 ms, and the later ones two, 0.7
+    #             against 1.2)
 
     def __init__(self, most: int):
         self.most = max(1, int(most))
@@ -35,7 +41,10 @@ class ThreadTuner:
         self._times: dict[int, list[float]] = {}
 
     def _phase(self) -> int:
-        return self.calls % self.PERIOD
+        """Calls since the current round started (rounds at 0, EARLY, EARLY + PERIOD, ...)."""
+        if self.calls < self.EARLY:
+            return self.calls
+        return (self.calls - self.EARLY) % self.PERIOD
 
     def threads(self) -> int:
         """The count to run this call on."""
