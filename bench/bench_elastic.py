@@ -1,5 +1,6 @@
 """Benchmark: a 100x100-cell elastic sheet (20,000 constant strain triangles,
-10,201 particles) clamped on one side, under implicit Euler, dt = 0.01.
+10,201 particles) clamped on one side, under implicit Euler, dt = 0.01; and a larger
+sheet under symplectic Euler.
 
 Measures steps per second of fosssim (vectorized forces, cached sparse pattern,
 the implicit integrators' own solver: LDL^T with a reused symbolic factorization
@@ -7,16 +8,27 @@ for these symmetric systems) next to a baseline run in the same process: the sam
 with a per-triangle Python loop for gradient and Hessian (as a straight port of
 the course's C++ would do), a fresh COO assembly each iteration and
 scipy.sparse.linalg.spsolve. Both start from the same state; the script checks
-that they end in the same state before printing the ratio.
+that they end in the same state before printing the ratio. The same steps on the numpy
+path (``FOSSSIM_KERNELS=numpy``: the triangles' gradient and Hessians without their
+compiled twins) are timed too.
+
+The symplectic part (``--explicit-cells``, default 300: 180,000 triangles) times fosssim's
+step (the compiled CST gradient, then the general symplectic Euler) against a fused
+hand-written numba kernel that does the whole step in one pass (each triangle's gradient
+scattered straight into the forces, gravity, the update of v and x), and against the numpy
+path; the states after the steps must agree to round-off.
 
     python bench/bench_elastic.py [--cells 100] [--steps 3] [--baseline-steps 1]
+                                  [--explicit-cells 300] [--explicit-steps 200]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
+import numba
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
@@ -99,12 +111,96 @@ class LoopBaseline:
                 return x + dx, v + dv
 
 
+@numba.njit(cache=True, fastmath=False)
+def fused_cst_step(x, v, m, free, i1, i2, i3, G, beta, k, nu, g, dt):  # type: ignore[no-untyped-def]
+    """One symplectic Euler step of CST triangles and gravity g (m/s^2, down), in place."""
+    F = np.zeros(x.size)
+    for t in range(i1.size):
+        a, b, c = i1[t], i2[t], i3[t]
+        x1, y1 = x[2 * a], x[2 * a + 1]
+        e1x, e1y, e2x, e2y = x[2 * b] - x1, x[2 * b + 1] - y1, x[2 * c] - x1, x[2 * c + 1] - y1
+        f00 = e1x * G[t, 0, 0] + e2x * G[t, 1, 0]
+        f10 = e1y * G[t, 0, 0] + e2y * G[t, 1, 0]
+        f01 = e1x * G[t, 0, 1] + e2x * G[t, 1, 1]
+        f11 = e1y * G[t, 0, 1] + e2y * G[t, 1, 1]
+        exx = f00 * f00 + f10 * f10 - 1.0
+        eyy = f01 * f01 + f11 * f11 - 1.0
+        exy = f00 * f01 + f10 * f11
+        p00, p11, p01 = 2.0 * (exx + nu[t] * eyy), 2.0 * (eyy + nu[t] * exx), 2.0 * (1.0 - nu[t]) * exy
+        s = 2.0 * k[t]
+        m00, m01 = s * (f00 * p00 + f01 * p01), s * (f00 * p01 + f01 * p11)
+        m10, m11 = s * (f10 * p00 + f11 * p01), s * (f10 * p01 + f11 * p11)
+        for n, q in ((0, a), (1, b), (2, c)):
+            F[2 * q] -= m00 * beta[t, 0, n] + m01 * beta[t, 1, n]
+            F[2 * q + 1] -= m10 * beta[t, 0, n] + m11 * beta[t, 1, n]
+    for d in range(x.size):
+        if free[d]:
+            f = F[d] - m[d] * g if d % 2 == 1 else F[d]
+            v[d] += dt * (f / m[d])
+        x[d] += dt * v[d]
+
+
+def explicit(cells: int, steps: int) -> None:
+    """The symplectic sheet: fosssim's step against the fused kernel and the numpy path."""
+    scene = mesh.rectangle((2.0, 1.0), (cells, cells // 2), fixed="left",
+                           material=mesh.Material(youngsmodulus=1000.0, poissonratio=0.3),
+                           setup=mesh.Setup(integrator="symplectic-euler", dt=1e-5,
+                                            gravity=9.81))
+    sim = Simulation(scene)
+    cst = next(f for f in sim.system.forces if isinstance(f, ElasticBodyCSTForce))
+    free = ~sim.system.fixed_dofs
+    sim.step()
+    x0, v0 = sim.x.copy(), sim.v.copy()
+    args = (sim.system.m, free, cst.i1, cst.i2, cst.i3, cst.G, cst.beta, cst.k, cst.nu, 9.81,
+            sim.dt)
+    fused_cst_step(x0.copy(), v0.copy(), *args)  # compile
+
+    def ours(n: int) -> float:
+        sim.set_state(x0, v0)
+        start = time.perf_counter()
+        for _ in range(n):
+            sim.step()
+        return n / (time.perf_counter() - start)
+
+    def theirs(n: int) -> tuple[float, np.ndarray, np.ndarray]:
+        x, v = x0.copy(), v0.copy()
+        start = time.perf_counter()
+        for _ in range(n):
+            fused_cst_step(x, v, *args)
+        return n / (time.perf_counter() - start), x, v
+
+    pairs = [(ours(steps), theirs(steps)[0]) for _ in range(5)]
+    ratios = sorted(a / b for a, b in pairs)
+    _, xb, vb = theirs(steps)
+    ours(steps)
+    diff = max(float(np.abs(sim.x - xb).max()), float(np.abs(sim.v - vb).max() * sim.dt))
+    assert diff < 1e-9, f"the fused kernel and fosssim disagree by {diff:.3g}"
+    os.environ["FOSSSIM_KERNELS"] = "numpy"
+    plain = ours(max(1, steps // 10))
+    del os.environ["FOSSSIM_KERNELS"]
+    fast = sorted(a for a, _ in pairs)[2]
+    base = sorted(b for _, b in pairs)[2]
+    print(f"elastic sheet {cells}x{cells // 2} cells: {sim.system.n} particles, "
+          f"{cst.count} CST triangles, symplectic Euler")
+    print(f"  fosssim  (compiled CST gradient)                {fast:8.1f} steps/s")
+    print(f"  baseline (fused hand-written numba step)        {base:8.1f} steps/s")
+    print(f"  numpy path (FOSSSIM_KERNELS=numpy)              {plain:8.1f} steps/s")
+    print(f"  ratio to the baseline {ratios[2]:.2f}x (median of 5 paired runs, "
+          f"{ratios[0]:.2f}-{ratios[-1]:.2f}x), to the numpy path {fast / plain:.1f}x "
+          f"(states agree to {diff:.1e})")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--cells", type=int, default=100)
     ap.add_argument("--steps", type=int, default=3, help="fosssim steps to time")
     ap.add_argument("--baseline-steps", type=int, default=1, help="baseline steps to time")
+    ap.add_argument("--explicit-cells", type=int, default=300,
+                    help="cells across the symplectic sheet (0: skip that part)")
+    ap.add_argument("--explicit-steps", type=int, default=200)
     args = ap.parse_args()
+    if args.explicit_cells:
+        explicit(args.explicit_cells, args.explicit_steps)
     sim = Simulation(sheet(args.cells))
     n_tri = sum(isinstance(f, ElasticBodyCSTForce) and f.count for f in sim.system.forces)
     sim.step()  # warm up: builds the cached sparse pattern
@@ -122,6 +218,14 @@ def main() -> None:
         x, v = base.step(x, v, sim.dt)
     slow = args.baseline_steps / (time.perf_counter() - start)
 
+    os.environ["FOSSSIM_KERNELS"] = "numpy"
+    sim.set_state(x0, v0)
+    start = time.perf_counter()
+    for _ in range(args.steps):
+        sim.step()
+    plain = args.steps / (time.perf_counter() - start)
+    del os.environ["FOSSSIM_KERNELS"]
+
     sim.set_state(x0, v0)
     for _ in range(args.baseline_steps):
         sim.step()
@@ -130,9 +234,11 @@ def main() -> None:
 
     print(f"elastic sheet {args.cells}x{args.cells} cells: {sim.system.n} particles, "
           f"{n_tri} CST triangles, implicit Euler dt {sim.dt:g}")
-    print(f"  fosssim  (vectorized, cached pattern, LDL^T)     {fast:8.3f} steps/s")
+    print(f"  fosssim  (compiled CST terms, cached pattern)    {fast:8.3f} steps/s")
+    print(f"  numpy path (FOSSSIM_KERNELS=numpy)               {plain:8.3f} steps/s")
     print(f"  baseline (per-triangle loop, fresh COO, spsolve) {slow:8.3f} steps/s")
-    print(f"  ratio {fast / slow:.1f}x   (states agree to {diff:.1e})")
+    print(f"  ratio {fast / slow:.1f}x, to the numpy path {fast / plain:.2f}x   "
+          f"(states agree to {diff:.1e})")
 
 
 if __name__ == "__main__":

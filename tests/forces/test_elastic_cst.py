@@ -26,15 +26,25 @@ def filled(points: np.ndarray, spec: ForceSpec) -> ForceSpec:
     return ForceSpec(type=spec.type, **params)
 
 
+@pytest.fixture(params=["compiled", "numpy"])
+def path(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
+    """Both ways of computing the derivatives: the compiled kernels and the numpy path."""
+    if request.param == "numpy":
+        monkeypatch.setenv("FOSSSIM_KERNELS", "numpy")
+    else:
+        monkeypatch.delenv("FOSSSIM_KERNELS", raising=False)
+    return str(request.param)
+
+
 @pytest.mark.parametrize("nu", [0.0, 0.3, -0.5, 0.49])
-def test_derivatives_match_finite_differences(nu: float) -> None:
+def test_derivatives_match_finite_differences(nu: float, path: str) -> None:
     spec = [filled(SQUARE, cst(0, 1, 2, nu=nu)), filled(SQUARE, cst(3, 2, 1, E=7.0, nu=nu))]
     s = system_with(SQUARE, spec)
     rng = np.random.default_rng(3)
     assert_derivatives(only_force(s), s.x0 + 0.15 * rng.standard_normal(8))
 
 
-def test_derivatives_of_an_inverted_and_a_collapsed_triangle() -> None:
+def test_derivatives_of_an_inverted_and_a_collapsed_triangle(path: str) -> None:
     s = system_with(TRI, [filled(TRI, cst(0, 1, 2))])
     inverted = np.array([[0.0, 0.0], [1.0, 0.1], [0.3, -0.8]]).ravel()
     collapsed = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 0.0]]).ravel()
@@ -52,7 +62,7 @@ def test_energy_of_a_uniaxial_stretch() -> None:
     assert only_force(s).energy(s.x0, s.v0) == pytest.approx(expected, rel=1e-14)
 
 
-def test_rigid_motion_gives_no_force_and_no_energy() -> None:
+def test_rigid_motion_gives_no_force_and_no_energy(path: str) -> None:
     s = system_with(TRI, [filled(TRI, cst(0, 1, 2))])
     f = only_force(s)
     x = rigidly_moved(s.x0, 2.3, (-1.0, 5.0))

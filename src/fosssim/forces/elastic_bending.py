@@ -16,10 +16,12 @@ and with A = d2phi(e1), B = d2phi(e2) the Hessian of theta in (x1, x2, x3) is
 from __future__ import annotations
 
 from collections.abc import Mapping
+from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from fosssim import kernels
 from fosssim.forces.base import FloatArray, Instances, Param, outer, symmetric
 from fosssim.forces.triple import TripleForce
 from fosssim.scene import Problem, Scene
@@ -90,9 +92,10 @@ class ElasticBodyBendingForce(TripleForce):
 
     @staticmethod
     def _angle_gradient(e1: FloatArray, e2: FloatArray) -> tuple[FloatArray, ...]:
-        """(|e1|^2, |e2|^2, dtheta/dx as (K, 6))."""
-        ee1 = np.einsum("ki,ki->k", e1, e1)
-        ee2 = np.einsum("ki,ki->k", e2, e2)
+        """(|e1|^2, |e2|^2, dtheta/dx as (K, 6)); each sum written out, in the order of the
+        compiled twin (``kernels.elastic_numba``)."""
+        ee1 = e1[:, 0] * e1[:, 0] + e1[:, 1] * e1[:, 1]
+        ee2 = e2[:, 0] * e2[:, 0] + e2[:, 1] * e2[:, 1]
         g1 = _perp(e1) / ee1[:, None]
         g3 = _perp(e2) / ee2[:, None]
         return ee1, ee2, np.concatenate([g1, -g1 - g3, g3], axis=1)
@@ -101,12 +104,42 @@ class ElasticBodyBendingForce(TripleForce):
         _, _, theta = self._angle(x)
         return float(np.sum(0.5 * self.c * (theta - self.theta0) ** 2))
 
+    def _packed(self, elastic: ModuleType, x: FloatArray) -> FloatArray:
+        """Each hinge's (c, theta - theta0) at ``x`` in one row for the compiled kernels,
+        (K, 2); theta from numpy's arctan2, as the numpy path computes it."""
+        cross, dot = elastic.hinge_turns(x, self.i1, self.i2, self.i3)
+        P = np.empty((self.count, 2))
+        P[:, 0] = self.c
+        P[:, 1] = np.arctan2(cross, dot) - self.theta0
+        return P
+
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
+        elastic = kernels.compiled_elastic()
+        if elastic is not None and grad.flags.c_contiguous:
+            x = np.ascontiguousarray(x, np.float64)
+            elastic.triples_add(elastic.BENDING, x, self.i1, self.i2, self.i3,
+                                self._packed(elastic, x), self.blocks, grad)
+            return
+        grad += self.scatter(self.local_gradients(x))
+
+    def local_gradients(self, x: FloatArray) -> FloatArray:
+        """dW/dx = c (theta - theta0) dtheta/dx of every hinge, (K, 6)."""
         e1, e2, theta = self._angle(x)
         _, _, dtheta = self._angle_gradient(e1, e2)
-        grad += self.scatter((self.c * (theta - self.theta0))[:, None] * dtheta)
+        return (self.c * (theta - self.theta0))[:, None] * dtheta
 
     def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
+        elastic = kernels.compiled_elastic()
+        if elastic is not None:
+            x = np.ascontiguousarray(x, np.float64)
+            H.add_scaled(*self.pattern, elastic.bending_hessians(
+                x, self.i1, self.i2, self.i3, self._packed(elastic, x), float(H.scale)))
+            return
+        H.add(*self.pattern, symmetric(self.local_hessians(x)))
+
+    def local_hessians(self, x: FloatArray) -> FloatArray:
+        """c (dtheta dtheta^T + (theta - theta0) d2theta) of every hinge, (K, 6, 6);
+        symmetric up to round-off."""
         e1, e2, theta = self._angle(x)
         ee1, ee2, dtheta = self._angle_gradient(e1, e2)
         A = _angle_hessian(e1, ee1)
@@ -122,6 +155,5 @@ class ElasticBodyBendingForce(TripleForce):
         h[:, 2, 2] = B
         d2theta = h.transpose(0, 1, 3, 2, 4).reshape(K, 6, 6)
         # W = c/2 (theta - theta0)^2: H = c (dtheta dtheta^T + (theta - theta0) d2theta)
-        local = self.c[:, None, None] * (outer(dtheta, dtheta)
-                                         + (theta - self.theta0)[:, None, None] * d2theta)
-        H.add(*self.pattern, symmetric(local))
+        return self.c[:, None, None] * (outer(dtheta, dtheta)
+                                        + (theta - self.theta0)[:, None, None] * d2theta)

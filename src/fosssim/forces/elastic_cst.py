@@ -22,10 +22,12 @@ exact, since eps is quadratic in x.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from fosssim import kernels
 from fosssim.forces.base import FloatArray, Instances, IntArray, Param, symmetric
 from fosssim.forces.triple import TripleForce
 from fosssim.scene import Problem, Scene
@@ -111,13 +113,27 @@ class ElasticBodyCSTForce(TripleForce):
                 "particle iK's scene position)")))
         return out
 
+    @cached_property
+    def packed(self) -> FloatArray:
+        """Each triangle's parameters in one row for the compiled kernels, (K, 12): G
+        row-major, beta row-major, k, nu (``kernels.elastic_numba``)."""
+        K = self.count
+        return np.ascontiguousarray(np.column_stack([
+            self.G.reshape(K, 4), self.beta.reshape(K, 6), self.k, self.nu]), np.float64)
+
     # --- kinematics ----------------------------------------------------------------
     def deformation(self, x: FloatArray) -> FloatArray:
-        """F = Ds Dm^-1 of every triangle, (K, 2, 2)."""
+        """F = Ds Dm^-1 of every triangle, (K, 2, 2).
+
+        Each entry written out as a sum of two products (``F[r, a] = e1_r G[0, a] + e2_r
+        G[1, a]``) rather than a batched matrix product, whose order of operations is the
+        BLAS's: the compiled twin (``kernels.elastic_numba``) evaluates the same terms.
+        """
         X = x.reshape(-1, 2)
         x1 = X[self.i1]
-        Ds = np.stack([X[self.i2] - x1, X[self.i3] - x1], axis=2)
-        return Ds @ self.G
+        e1, e2 = X[self.i2] - x1, X[self.i3] - x1  # (K, 2) edges from vertex 1
+        G = self.G
+        return e1[:, :, None] * G[:, None, 0, :] + e2[:, :, None] * G[:, None, 1, :]
 
     @staticmethod
     def strain(F: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -144,35 +160,61 @@ class ElasticBodyCSTForce(TripleForce):
         return float(np.sum(W))
 
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
+        elastic = kernels.compiled_elastic()
+        if elastic is not None and grad.flags.c_contiguous:
+            elastic.triples_add(elastic.CST, np.ascontiguousarray(x, np.float64), self.i1,
+                                self.i2, self.i3, self.packed, self.blocks, grad)
+            return
+        grad += self.scatter(self.local_gradients(x))
+
+    def local_gradients(self, x: FloatArray) -> FloatArray:
+        """dW/dx_n = 2 k F P beta_n of every triangle, (K, 3 vertices, 2 coordinates)."""
         F = self.deformation(x)
         _, _, _, P = self._stress(F)
-        g = 2.0 * self.k[:, None, None] * (F @ P @ self.beta)  # (K, 2 coords, 3 vertices)
-        grad += self.scatter(g.transpose(0, 2, 1))
+        # (F P)[r, b] and then (F P beta)[r, n], each a sum of two products (see deformation)
+        FP = F[:, :, 0, None] * P[:, None, 0, :] + F[:, :, 1, None] * P[:, None, 1, :]
+        beta = self.beta
+        FPb = FP[:, :, 0, None] * beta[:, None, 0, :] + FP[:, :, 1, None] * beta[:, None, 1, :]
+        return ((2.0 * self.k)[:, None, None] * FPb).transpose(0, 2, 1)
 
     def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
+        elastic = kernels.compiled_elastic()
+        if elastic is not None:
+            H.add_scaled(*self.pattern, elastic.cst_hessians(
+                np.ascontiguousarray(x, np.float64), self.i1, self.i2, self.i3, self.packed,
+                float(H.scale)))
+            return
+        H.add(*self.pattern, symmetric(self.local_hessians(x)))
+
+    def local_hessians(self, x: FloatArray) -> FloatArray:
+        """2 k (J^T Q J + (beta^T P beta) (x) I2) of every triangle, (K, 6, 6) over the dofs
+        (x1, y1, x2, y2, x3, y3); symmetric up to round-off. Every product of small
+        matrices written out as sums of products, in the order the compiled twin uses."""
         F = self.deformation(x)
         _, _, _, P = self._stress(F)
-        nu = self.nu
+        nu = self.nu[:, None]
         K = F.shape[0]
         f1, f2 = F[:, :, 0], F[:, :, 1]  # (K, 2) columns of F
         b0, b1 = self.beta[:, 0, :], self.beta[:, 1, :]  # (K, 3)
         # J[m, n, c] = d eps_m / d x_n,c for m = xx, yy, xy
         J = np.empty((K, 3, 3, 2))
-        J[:, 0] = 2.0 * b0[:, :, None] * f1[:, None, :]
-        J[:, 1] = 2.0 * b1[:, :, None] * f2[:, None, :]
+        J[:, 0] = (2.0 * b0)[:, :, None] * f1[:, None, :]
+        J[:, 1] = (2.0 * b1)[:, :, None] * f2[:, None, :]
         J[:, 2] = b0[:, :, None] * f2[:, None, :] + b1[:, :, None] * f1[:, None, :]
         J = J.reshape(K, 3, 6)
-        Q = np.zeros((K, 3, 3))
-        Q[:, 0, 0] = Q[:, 1, 1] = 1.0
-        Q[:, 0, 1] = Q[:, 1, 0] = nu
-        Q[:, 2, 2] = 2.0 * (1.0 - nu)
-        local = J.transpose(0, 2, 1) @ (Q @ J)  # (K, 6, 6)
+        J0, J1, J2 = J[:, 0], J[:, 1], J[:, 2]
+        # Q J, Q = [[1, nu, 0], [nu, 1, 0], [0, 0, 2 (1 - nu)]] (its zeros skipped)
+        Q0, Q1, Q2 = J0 + nu * J1, nu * J0 + J1, (2.0 * (1.0 - nu)) * J2
+        local = (J0[:, :, None] * Q0[:, None, :] + J1[:, :, None] * Q1[:, None, :]
+                 + J2[:, :, None] * Q2[:, None, :])
         # + (beta^T P beta) (x) I2: the same 3x3 block on both coordinates
-        geometric = self.beta.transpose(0, 2, 1) @ P @ self.beta  # (K, 3, 3)
+        BP = b0[:, :, None] * P[:, None, 0, :] + b1[:, :, None] * P[:, None, 1, :]  # (K, 3, 2)
+        geometric = BP[:, :, 0, None] * b0[:, None, :] + BP[:, :, 1, None] * b1[:, None, :]
         local[:, 0::2, 0::2] += geometric
         local[:, 1::2, 1::2] += geometric
-        local *= 2.0 * self.k[:, None, None]
-        H.add(*self.pattern, symmetric(local))
+        local *= (2.0 * self.k)[:, None, None]
+        return local
+
 
 def triangle_strain(system: System, x: FloatArray) -> tuple[IntArray, FloatArray]:
     """Per-triangle strain of the scene's CST forces, for colouring a drawing.

@@ -18,29 +18,19 @@ if TYPE_CHECKING:
     from fosssim.system import System
 
 
-class SpringForce(Force):
-    """Spring along an edge: U = k/2 (l - l0)^2, damping force b n (n . dv)."""
+class HookeanPairs:
+    """What springs along particle pairs share: U = k/2 (l - l0)^2 per pair, with damping
+    b n (n . dv) where ``damped``. A force class sets ``i``, ``j`` (K,) int64, ``k``, ``l0``,
+    ``b`` (K,) float64, ``damped`` and ``size`` (2N) and gets the energy, the gradient and
+    the Hessians, on the compiled kernels where numba is there (the same bits)."""
 
-    xml_name = "springforce"
-    order = 0
-    has_hess_v = True
-    params = (
-        Param("edge", "edge", doc="index of the <edge> the spring acts along"),
-        Param("k", rule="nonnegative", doc="stiffness (force per length)"),
-        Param("l0", rule="nonnegative", doc="rest length"),
-        Param("b", default=0.0, rule="nonnegative", doc="damping coefficient"),
-    )
-
-    def __init__(self, instances: Instances, system: System):
-        super().__init__(instances, system)
-        edge = self.column(instances, "edge", np.int64)
-        self.i = system.edges[edge, 0].copy()
-        self.j = system.edges[edge, 1].copy()
-        self.k = np.ascontiguousarray(self.column(instances, "k"))
-        self.l0 = np.ascontiguousarray(self.column(instances, "l0"))
-        self.b = np.ascontiguousarray(self.column(instances, "b"))
-        self.damped = bool(np.any(self.b != 0))
-        self.size = 2 * system.n
+    i: IntArray
+    j: IntArray
+    k: FloatArray
+    l0: FloatArray
+    b: FloatArray
+    damped: bool
+    size: int
 
     @cached_property
     def scatter(self) -> Scatter:
@@ -103,3 +93,28 @@ class SpringForce(Force):
             return
         _, _, n = pair_geometry(x, self.i, self.j)
         H.add(*self.pattern, pair_blocks(self.b[:, None, None] * outer(n, n)))
+
+
+class SpringForce(HookeanPairs, Force):
+    """Spring along an edge: U = k/2 (l - l0)^2, damping force b n (n . dv)."""
+
+    xml_name = "springforce"
+    order = 0
+    has_hess_v = True
+    params = (
+        Param("edge", "edge", doc="index of the <edge> the spring acts along"),
+        Param("k", rule="nonnegative", doc="stiffness (force per length)"),
+        Param("l0", rule="nonnegative", doc="rest length"),
+        Param("b", default=0.0, rule="nonnegative", doc="damping coefficient"),
+    )
+
+    def __init__(self, instances: Instances, system: System):
+        super().__init__(instances, system)
+        edge = self.column(instances, "edge", np.int64)
+        self.i = system.edges[edge, 0].copy()
+        self.j = system.edges[edge, 1].copy()
+        self.k = np.ascontiguousarray(self.column(instances, "k"))
+        self.l0 = np.ascontiguousarray(self.column(instances, "l0"))
+        self.b = np.ascontiguousarray(self.column(instances, "b"))
+        self.damped = bool(np.any(self.b != 0))
+        self.size = 2 * system.n

@@ -8,7 +8,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from fosssim import kernels
 from fosssim.forces.base import Force, Instances, IntArray
+from fosssim.kernels.blocks import TupleBlocks, split_tuples
 from fosssim.scene import Problem, Scene
 from fosssim.sparse import Scatter, local_pattern, particle_dofs
 
@@ -47,6 +49,12 @@ class TripleForce(Force):
     @classmethod
     def check_instance(cls, params: Mapping[str, Any], index: int, scene: Scene) -> list[Problem]:
         return cls.distinct_particles(params, index, TRIPLE)
+
+    @cached_property
+    def blocks(self) -> TupleBlocks:
+        """The compiled path's split of the particles (speed only: the sums do not change)."""
+        n = self.scatter.size // 2
+        return split_tuples(self.triples(), n, kernels.threads_for(3 * self.count + n))
 
     def triples(self) -> IntArray:
         """The instances' particles as (K, 3) indices (i1, i2, i3), in file order."""

@@ -13,6 +13,8 @@ Every kernel has a plain numpy form and a compiled twin that gives the same bits
 - ``collisions_numba``: the compiled twins of collision handling (the grid broad phase,
   continuous-time and hybrid impulses, the penalty force), :func:`compiled_collisions`.
 - ``hessians_numba``: the springs' local Hessians for the implicit integrators.
+- ``elastic_numba``: the constant strain triangle's gradient and local Hessians,
+  :func:`compiled_elastic`.
 - ``tuning``: one thread or all for a kernel split into blocks, chosen by timing it.
 - ``stream``: the STREAM triad, the machine's memory bandwidth as the benchmarks use it.
 
@@ -31,7 +33,7 @@ import tempfile
 from pathlib import Path
 from types import ModuleType
 
-__all__ = ["compiled", "compiled_collisions", "threads", "threads_for", "warm"]
+__all__ = ["compiled", "compiled_collisions", "compiled_elastic", "threads", "threads_for", "warm"]
 
 _loaded: list[ModuleType | None] = []
 _copies: list[Path] = []  # cache folders copied by _prepare_cache
@@ -79,6 +81,15 @@ def compiled_collisions() -> ModuleType | None:
     from fosssim.kernels import collisions_numba
 
     return collisions_numba
+
+
+def compiled_elastic() -> ModuleType | None:
+    """``fosssim.kernels.elastic_numba``, or None where :func:`compiled` is None."""
+    if compiled() is None:
+        return None
+    from fosssim.kernels import elastic_numba
+
+    return elastic_numba
 
 
 def _writable(folder: Path) -> bool:
@@ -156,6 +167,7 @@ def warm(parallel: bool = True) -> None:
         from fosssim.kernels import hessians_numba
 
         hessians_numba.warm()
+        compiled_elastic().warm(parallel)  # type: ignore[union-attr]
     if not parallel:
         # the kernels are in memory now: the copy would only be left in the worker's folder
         for folder in _copies:

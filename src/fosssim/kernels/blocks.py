@@ -23,7 +23,9 @@ from numpy.typing import NDArray
 
 from fosssim.kernels.tuning import ThreadTuner
 
-__all__ = ["Blocks", "split", "one_block", "listed", "PARALLEL_THRESHOLD"]
+__all__ = ["Blocks", "TupleBlocks", "split", "split_tuples", "one_block", "one_tuple_block",
+           "listed",
+           "PARALLEL_THRESHOLD"]
 
 IntArray = NDArray[np.int64]
 
@@ -102,3 +104,48 @@ def split(i: IntArray, j: IntArray, n: int, parts: int) -> Blocks:
     if sum(len(a) for a in lists) > MAX_OVERLAP * k:
         return one_block(n, k)
     return listed(i, j, starts, lists)
+
+
+@dataclass(frozen=True)
+class TupleBlocks:
+    """The same split for instances of d particles each (triangles: d = 3): ``starts`` (B+1,)
+    particle boundaries; ``offsets`` (B+1,) and ``listed`` (P,): each block's instances,
+    ascending (empty with one block: it takes them all); ``owned`` (P, d): each listed
+    instance's particles less the block's first, or -1 where another block owns the particle
+    (int32, or int64 past 2^31); ``tuner`` as for :class:`Blocks`."""
+
+    starts: IntArray
+    offsets: IntArray
+    listed: NDArray[np.integer]
+    owned: NDArray[np.integer]
+    tuner: ThreadTuner = field(default_factory=lambda: ThreadTuner(1), compare=False,
+                               repr=False)
+
+    @property
+    def count(self) -> int:
+        return int(self.starts.size - 1)
+
+
+def one_tuple_block(n: int, k: int, d: int) -> TupleBlocks:
+    """All n particles and all k instances of d particles in one block."""
+    return TupleBlocks(np.array([0, n], np.int64), np.array([0, k], np.int64),
+                       np.zeros(0, np.int32), np.zeros((0, d), np.int32))
+
+
+def split_tuples(ends: IntArray, n: int, parts: int) -> TupleBlocks:
+    """Blocks for instances ``ends`` (K, d) over n particles, as :func:`split` makes them for
+    pairs (one block below the threshold, or where the blocks would overlap too much)."""
+    k, d = ends.shape
+    one = one_tuple_block(n, k, d)
+    if parts <= 1 or n < 2 * parts or d * k + n < PARALLEL_THRESHOLD:
+        return one
+    starts = np.linspace(0, n, parts + 1).round().astype(np.int64)
+    owner = np.repeat(np.arange(parts, dtype=np.int64), np.diff(starts))[ends]  # (K, d)
+    lists = [np.flatnonzero((owner == t).any(axis=1)) for t in range(parts)]
+    if sum(len(a) for a in lists) > MAX_OVERLAP * k:
+        return one
+    index = np.int32 if max(n, k) < 2**31 - 1 else np.int64
+    owned = [np.where(owner[a] == t, ends[a] - starts[t], -1) for t, a in enumerate(lists)]
+    offsets = np.concatenate([[0], np.cumsum([len(a) for a in lists])]).astype(np.int64)
+    return TupleBlocks(starts, offsets, np.concatenate(lists).astype(index),
+                       np.concatenate(owned).astype(index), ThreadTuner(parts))
