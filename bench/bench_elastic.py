@@ -12,14 +12,17 @@ that they end in the same state before printing the ratio. The same steps on the
 path (``FOSSSIM_KERNELS=numpy``: the triangles' gradient and Hessians without their
 compiled twins) are timed too.
 
-The symplectic part (``--explicit-cells``, default 300: 180,000 triangles) times fosssim's
-step (the compiled CST gradient, then the general symplectic Euler) against a fused
-hand-written numba kernel that does the whole step in one pass (each triangle's gradient
-scattered straight into the forces, gravity, the update of v and x), and against the numpy
-path; the states after the steps must agree to round-off.
+The symplectic part times two bodies: a sheet (``--explicit-cells``, default 300: 90,000
+triangles) and a rod, a hair of elastic springs and bending hinges (``--rod-segments``,
+default 100,000). fosssim's step (the compiled forces, then the general symplectic Euler's
+compiled update) runs against a fused hand-written numba kernel that does the whole step
+in one pass (each element's gradient scattered straight into the forces, gravity, the
+update of v and x), and against the numpy path; the states after the steps must agree to
+round-off.
 
     python bench/bench_elastic.py [--cells 100] [--steps 3] [--baseline-steps 1]
-                                  [--explicit-cells 300] [--explicit-steps 200]
+                                  [--explicit-cells 300] [--rod-segments 100000]
+                                  [--explicit-steps 200]
 """
 
 from __future__ import annotations
@@ -34,7 +37,9 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from fosssim import mesh
+from fosssim.forces.elastic_bending import ElasticBodyBendingForce
 from fosssim.forces.elastic_cst import ElasticBodyCSTForce
+from fosssim.forces.elastic_spring import ElasticBodySpringForce
 from fosssim.integrators.implicit_euler import TOLERANCE
 from fosssim.simulation import Simulation
 from fosssim.system import System
@@ -140,20 +145,76 @@ def fused_cst_step(x, v, m, free, i1, i2, i3, G, beta, k, nu, g, dt):  # type: i
         x[d] += dt * v[d]
 
 
-def explicit(cells: int, steps: int) -> None:
-    """The symplectic sheet: fosssim's step against the fused kernel and the numpy path."""
+@numba.njit(cache=True, fastmath=False)
+def fused_rod_step(x, v, m, free, si, sj, k, l0, h1, h2, h3, c, theta0, g, dt):  # type: ignore[no-untyped-def]
+    """One symplectic Euler step of a rod (springs k (l - l0), hinges c (theta - theta0))
+    and gravity g (m/s^2, down), in place."""
+    F = np.zeros(x.size)
+    for s in range(si.size):
+        a, b = si[s], sj[s]
+        dx, dy = x[2 * b] - x[2 * a], x[2 * b + 1] - x[2 * a + 1]
+        l = np.sqrt(dx * dx + dy * dy)
+        f = k[s] * (l - l0[s]) / l
+        F[2 * a] += f * dx
+        F[2 * a + 1] += f * dy
+        F[2 * b] -= f * dx
+        F[2 * b + 1] -= f * dy
+    for t in range(h1.size):
+        a, b, q = h1[t], h2[t], h3[t]
+        e1x, e1y = x[2 * b] - x[2 * a], x[2 * b + 1] - x[2 * a + 1]
+        e2x, e2y = x[2 * q] - x[2 * b], x[2 * q + 1] - x[2 * b + 1]
+        theta = np.arctan2(e1x * e2y - e1y * e2x, e1x * e2x + e1y * e2y)
+        s = c[t] * (theta - theta0[t])
+        ee1, ee2 = e1x * e1x + e1y * e1y, e2x * e2x + e2y * e2y
+        g1x, g1y, g3x, g3y = -e1y / ee1, e1x / ee1, -e2y / ee2, e2x / ee2
+        F[2 * a] -= s * g1x
+        F[2 * a + 1] -= s * g1y
+        F[2 * b] += s * (g1x + g3x)
+        F[2 * b + 1] += s * (g1y + g3y)
+        F[2 * q] -= s * g3x
+        F[2 * q + 1] -= s * g3y
+    for d in range(x.size):
+        if free[d]:
+            f = F[d] - m[d] * g if d % 2 == 1 else F[d]
+            v[d] += dt * (f / m[d])
+        x[d] += dt * v[d]
+
+
+def sheet_case(cells: int):  # type: ignore[no-untyped-def]
     scene = mesh.rectangle((2.0, 1.0), (cells, cells // 2), fixed="left",
                            material=mesh.Material(youngsmodulus=1000.0, poissonratio=0.3),
                            setup=mesh.Setup(integrator="symplectic-euler", dt=1e-5,
                                             gravity=9.81))
     sim = Simulation(scene)
     cst = next(f for f in sim.system.forces if isinstance(f, ElasticBodyCSTForce))
+    name = (f"elastic sheet {cells}x{cells // 2} cells: {sim.system.n} particles, "
+            f"{cst.count} CST triangles, symplectic Euler")
+    return sim, name, fused_cst_step, (cst.i1, cst.i2, cst.i3, cst.G, cst.beta, cst.k, cst.nu)
+
+
+def rod_case(segments: int):  # type: ignore[no-untyped-def]
+    # segments of 1 mm (stable at dt = 1e-5 s with these stiffnesses)
+    scene = mesh.rod([(0.0, 0.0), (segments / 1000.0, 0.0)], segments=segments,
+                     stretch=1000.0, bend=1e-5, fixed=[0], max_particles=segments + 1,
+                     setup=mesh.Setup(integrator="symplectic-euler", dt=1e-5, gravity=9.81))
+    sim = Simulation(scene)
+    sp_ = next(f for f in sim.system.forces if isinstance(f, ElasticBodySpringForce))
+    bd = next(f for f in sim.system.forces if isinstance(f, ElasticBodyBendingForce))
+    name = (f"rod (hair) of {segments} segments: {sim.system.n} particles, elastic springs and "
+            f"{bd.count} bending hinges, symplectic Euler")
+    return sim, name, fused_rod_step, (sp_.i, sp_.j, sp_.k, sp_.l0, bd.i1, bd.i2, bd.i3, bd.c,
+                                       bd.theta0)
+
+
+def explicit(body: str, size: int, steps: int) -> None:
+    """A symplectic body: fosssim's step against the fused kernel and the numpy path."""
+    sim, name, fused, params = sheet_case(size) if body == "sheet" else rod_case(size)
     free = ~sim.system.fixed_dofs
-    sim.step()
+    for _ in range(20):  # bent a little, and past the thread tuner's first rounds
+        sim.step()
     x0, v0 = sim.x.copy(), sim.v.copy()
-    args = (sim.system.m, free, cst.i1, cst.i2, cst.i3, cst.G, cst.beta, cst.k, cst.nu, 9.81,
-            sim.dt)
-    fused_cst_step(x0.copy(), v0.copy(), *args)  # compile
+    args = (sim.system.m, free, *params, 9.81, sim.dt)
+    fused(x0.copy(), v0.copy(), *args)  # compile
 
     def ours(n: int) -> float:
         sim.set_state(x0, v0)
@@ -166,7 +227,7 @@ def explicit(cells: int, steps: int) -> None:
         x, v = x0.copy(), v0.copy()
         start = time.perf_counter()
         for _ in range(n):
-            fused_cst_step(x, v, *args)
+            fused(x, v, *args)
         return n / (time.perf_counter() - start), x, v
 
     pairs = [(ours(steps), theirs(steps)[0]) for _ in range(5)]
@@ -180,9 +241,8 @@ def explicit(cells: int, steps: int) -> None:
     del os.environ["FOSSSIM_KERNELS"]
     fast = sorted(a for a, _ in pairs)[2]
     base = sorted(b for _, b in pairs)[2]
-    print(f"elastic sheet {cells}x{cells // 2} cells: {sim.system.n} particles, "
-          f"{cst.count} CST triangles, symplectic Euler")
-    print(f"  fosssim  (compiled CST gradient)                {fast:8.1f} steps/s")
+    print(name)
+    print(f"  fosssim  (compiled forces, compiled update)     {fast:8.1f} steps/s")
     print(f"  baseline (fused hand-written numba step)        {base:8.1f} steps/s")
     print(f"  numpy path (FOSSSIM_KERNELS=numpy)              {plain:8.1f} steps/s")
     print(f"  ratio to the baseline {ratios[2]:.2f}x (median of 5 paired runs, "
@@ -197,10 +257,14 @@ def main() -> None:
     ap.add_argument("--baseline-steps", type=int, default=1, help="baseline steps to time")
     ap.add_argument("--explicit-cells", type=int, default=300,
                     help="cells across the symplectic sheet (0: skip that part)")
+    ap.add_argument("--rod-segments", type=int, default=100_000,
+                    help="segments of the symplectic rod (0: skip that part)")
     ap.add_argument("--explicit-steps", type=int, default=200)
     args = ap.parse_args()
     if args.explicit_cells:
-        explicit(args.explicit_cells, args.explicit_steps)
+        explicit("sheet", args.explicit_cells, args.explicit_steps)
+    if args.rod_segments:
+        explicit("rod", args.rod_segments, args.explicit_steps)
     sim = Simulation(sheet(args.cells))
     n_tri = sum(isinstance(f, ElasticBodyCSTForce) and f.count for f in sim.system.forces)
     sim.step()  # warm up: builds the cached sparse pattern

@@ -154,6 +154,34 @@ def test_fused_symplectic_step_is_the_general_path_bit_for_bit(
     assert np.array_equal(a[1][sys.fixed_dofs], v[sys.fixed_dofs])  # fixed ones feel no force
 
 
+@pytest.mark.parametrize("integrator", ["symplectic", "explicit"])
+def test_the_general_paths_update_is_the_numpy_lines_bit_for_bit(
+        integrator: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    from fosssim.integrators.explicit_euler import explicit_euler
+
+    step = symplectic_euler if integrator == "symplectic" else explicit_euler
+    # a force the fused step does not know (all-pairs gravitation), fixed particles among them
+    n = 40
+    x = rng.normal(size=2 * n)
+    fixed = np.zeros(n, bool)
+    fixed[::7] = True
+    sys = System.from_arrays(x, rng.normal(size=2 * n), rng.uniform(0.5, 2.0, n), fixed=fixed,
+                             forces=[(GravitationalForce, {"i": [0, 1, 2], "j": [3, 4, 5],
+                                                            "G": [1.0, 2.0, 0.5]}),
+                                     (DragDamping, {"b": [0.1]})])
+    assert fused_step(sys) is None
+    a = (sys.x0, sys.v0)
+    for _ in range(4):
+        a = step(sys, *a, 1e-2)
+    monkeypatch.setenv("FOSSSIM_KERNELS", "numpy")
+    b = (sys.x0, sys.v0)
+    for _ in range(4):
+        b = step(sys, *b, 1e-2)
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+    assert np.array_equal(a[1][sys.fixed_dofs], sys.v0[sys.fixed_dofs])
+    assert not np.array_equal(a[1], sys.v0)
+
+
 def test_fused_step_without_springs_and_with_a_force_it_does_not_know() -> None:
     x = rng.normal(size=20)
     sys = System.from_arrays(x, 0 * x, np.ones(10), forces=[

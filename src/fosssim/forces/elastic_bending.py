@@ -104,21 +104,18 @@ class ElasticBodyBendingForce(TripleForce):
         _, _, theta = self._angle(x)
         return float(np.sum(0.5 * self.c * (theta - self.theta0) ** 2))
 
-    def _packed(self, elastic: ModuleType, x: FloatArray) -> FloatArray:
-        """Each hinge's (c, theta - theta0) at ``x`` in one row for the compiled kernels,
-        (K, 2); theta from numpy's arctan2, as the numpy path computes it."""
+    def _turns(self, elastic: ModuleType, x: FloatArray) -> FloatArray:
+        """theta - theta0 of every hinge at ``x`` (K,), theta from numpy's arctan2 as the
+        numpy path computes it (``kernels.elastic_numba``)."""
         cross, dot = elastic.hinge_turns(x, self.i1, self.i2, self.i3)
-        P = np.empty((self.count, 2))
-        P[:, 0] = self.c
-        P[:, 1] = np.arctan2(cross, dot) - self.theta0
-        return P
+        return np.subtract(np.arctan2(cross, dot, out=cross), self.theta0, out=cross)
 
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
         elastic = kernels.compiled_elastic()
         if elastic is not None and grad.flags.c_contiguous:
             x = np.ascontiguousarray(x, np.float64)
-            elastic.triples_add(elastic.BENDING, x, self.i1, self.i2, self.i3,
-                                self._packed(elastic, x), self.blocks, grad)
+            elastic.bending_gradient_add(x, self.i1, self.i2, self.i3, self.c,
+                                         self._turns(elastic, x), self.blocks, grad)
             return
         grad += self.scatter(self.local_gradients(x))
 
@@ -133,7 +130,7 @@ class ElasticBodyBendingForce(TripleForce):
         if elastic is not None:
             x = np.ascontiguousarray(x, np.float64)
             H.add_scaled(*self.pattern, elastic.bending_hessians(
-                x, self.i1, self.i2, self.i3, self._packed(elastic, x), float(H.scale)))
+                x, self.i1, self.i2, self.i3, self.c, self._turns(elastic, x), float(H.scale)))
             return
         H.add(*self.pattern, symmetric(self.local_hessians(x)))
 

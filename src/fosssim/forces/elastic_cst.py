@@ -22,7 +22,6 @@ exact, since eps is quadratic in x.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -113,14 +112,6 @@ class ElasticBodyCSTForce(TripleForce):
                 "particle iK's scene position)")))
         return out
 
-    @cached_property
-    def packed(self) -> FloatArray:
-        """Each triangle's parameters in one row for the compiled kernels, (K, 12): G
-        row-major, beta row-major, k, nu (``kernels.elastic_numba``)."""
-        K = self.count
-        return np.ascontiguousarray(np.column_stack([
-            self.G.reshape(K, 4), self.beta.reshape(K, 6), self.k, self.nu]), np.float64)
-
     # --- kinematics ----------------------------------------------------------------
     def deformation(self, x: FloatArray) -> FloatArray:
         """F = Ds Dm^-1 of every triangle, (K, 2, 2).
@@ -162,8 +153,9 @@ class ElasticBodyCSTForce(TripleForce):
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
         elastic = kernels.compiled_elastic()
         if elastic is not None and grad.flags.c_contiguous:
-            elastic.triples_add(elastic.CST, np.ascontiguousarray(x, np.float64), self.i1,
-                                self.i2, self.i3, self.packed, self.blocks, grad)
+            elastic.cst_gradient_add(np.ascontiguousarray(x, np.float64), self.i1, self.i2,
+                                     self.i3, self.G, self.beta, self.k, self.nu, self.blocks,
+                                     grad)
             return
         grad += self.scatter(self.local_gradients(x))
 
@@ -181,8 +173,8 @@ class ElasticBodyCSTForce(TripleForce):
         elastic = kernels.compiled_elastic()
         if elastic is not None:
             H.add_scaled(*self.pattern, elastic.cst_hessians(
-                np.ascontiguousarray(x, np.float64), self.i1, self.i2, self.i3, self.packed,
-                float(H.scale)))
+                np.ascontiguousarray(x, np.float64), self.i1, self.i2, self.i3, self.G,
+                self.beta, self.k, self.nu, float(H.scale)))
             return
         H.add(*self.pattern, symmetric(self.local_hessians(x)))
 

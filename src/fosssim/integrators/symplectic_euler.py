@@ -22,6 +22,11 @@ def symplectic_euler(system: System, x: FloatArray, v: FloatArray,
     fused = fused_step(system)
     if fused is not None:  # same bits as the lines below, in one compiled pass
         return fused(x, v, dt)
+    compiled = kernels.compiled()
+    if compiled is not None:  # the forces as below, then steps 2 and 3 in one compiled pass
+        return compiled.symplectic_update(
+            system.gradient(x, v), np.ascontiguousarray(x, np.float64),
+            np.ascontiguousarray(v, np.float64), system.m, system.fixed_dofs, float(dt))
     # 1. forces at the start of the step (fixed particles feel none)
     F = system.force(x, v)
     # 2. velocities first ...

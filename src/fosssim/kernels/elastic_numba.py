@@ -11,22 +11,21 @@ path's CSR scatter does, on one thread or on the blocks of ``blocks.split_tuples
 block adds to its own particles only, so the bits do not depend on the thread count).
 
 Shapes (K instances, N particles): ``x`` (2N,) float64 positions (metres); ``i1``, ``i2``,
-``i3`` (K,) int64 particles; ``P`` (K, width) float64, each instance's parameters in one
-row, as the force class packs them:
-
-- ``CST`` (width 12): Dm^-1 row-major (G00, G01, G10, G11; per metre), beta row-major
-  (beta[a, n] = d F[:, a] / d x_n at 4 + 3 a + n; per metre), k = E Ab / (2 (1 - nu^2))
-  (joules), nu;
-- ``BENDING`` (width 2): c = alpha / (|e1_rest| + |e2_rest|) (joules) and theta - theta0
-  (radians), the hinge's turn from its rest angle at this ``x``: the turning angle
-  theta = atan2(e1 x e2, e1 . e2) is numpy's ``arctan2`` of :func:`hinge_turns` in both
-  paths, since numpy's arctan2 and the C library's atan2 (which compiled code calls) differ
-  in the last bit for some arguments (7 % of random ones on this machine).
+``i3`` (K,) int64 particles. The triangles': ``G`` (K, 2, 2) Dm^-1 (per metre), ``beta``
+(K, 2, 3), d F[:, a] / d x_n (per metre), ``k`` (K,) E Ab / (2 (1 - nu^2)) (joules), ``nu``
+(K,). The hinges': ``c`` (K,) alpha / (|e1_rest| + |e2_rest|) (joules) and ``turn`` (K,)
+theta - theta0 at this ``x`` (radians): the turning angle theta = atan2(e1 x e2, e1 . e2)
+is numpy's ``arctan2`` of :func:`hinge_turns` in both paths, since numpy's arctan2 and the
+C library's atan2 (which compiled code calls) differ in the last bit for some arguments
+(7 % of random ones on this machine). (Separate arrays, not one row of parameters per
+instance: packed rows made the triangles' loop 35 % slower.)
 
 Importing this module raises ImportError where numba is not installed.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import numba
 import numpy as np
@@ -36,8 +35,8 @@ from numpy.typing import NDArray
 from fosssim.kernels.blocks import TupleBlocks, one_tuple_block
 from fosssim.kernels.tuning import numba_threads
 
-__all__ = ["CST", "BENDING", "triples_add", "cst_hessians", "bending_hessians", "hinge_turns",
-           "warm"]
+__all__ = ["cst_gradient_add", "bending_gradient_add", "cst_hessians", "bending_hessians",
+           "hinge_turns", "warm"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -46,22 +45,19 @@ IndexArray = NDArray[np.integer]  # a block's listed instances: int32 or int64
 _jit = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
 _pjit = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy", parallel=True)
 
-CST = 0
-BENDING = 1
-
 Terms = tuple[float, float, float, float, float, float]
 
 
 # ------------------------------------------------------------------ constant strain triangle
 @_jit
-def _deformation(x: FloatArray, a: int, b: int, c: int, P: FloatArray,
+def _deformation(x: FloatArray, a: int, b: int, c: int, G: FloatArray,
                  t: int) -> tuple[float, float, float, float]:
     """F = [[F00, F01], [F10, F11]] of triangle t (vertices a, b, c), as (F00, F10, F01, F11):
     F[r, q] = e1_r G[0, q] + e2_r G[1, q], e1 = x_b - x_a, e2 = x_c - x_a."""
     x1, y1 = x[2 * a], x[2 * a + 1]
     e1x, e1y = x[2 * b] - x1, x[2 * b + 1] - y1
     e2x, e2y = x[2 * c] - x1, x[2 * c + 1] - y1
-    g00, g01, g10, g11 = P[t, 0], P[t, 1], P[t, 2], P[t, 3]
+    g00, g01, g10, g11 = G[t, 0, 0], G[t, 0, 1], G[t, 1, 0], G[t, 1, 1]
     return (e1x * g00 + e2x * g10, e1y * g00 + e2y * g10,
             e1x * g01 + e2x * g11, e1y * g01 + e2y * g11)
 
@@ -77,19 +73,20 @@ def _stress(f00: float, f10: float, f01: float, f11: float,
 
 
 @_jit
-def _cst_terms(x: FloatArray, a: int, b: int, c: int, P: FloatArray, t: int) -> Terms:
+def _cst_terms(x: FloatArray, a: int, b: int, c: int, G: FloatArray, beta: FloatArray,
+               k: FloatArray, nu: FloatArray, t: int) -> Terms:
     """dW/dx = 2 k F P beta of triangle t at its vertices: (x_a, y_a, x_b, y_b, x_c, y_c)."""
-    f00, f10, f01, f11 = _deformation(x, a, b, c, P, t)
-    p00, p11, p01 = _stress(f00, f10, f01, f11, P[t, 11])
+    f00, f10, f01, f11 = _deformation(x, a, b, c, G, t)
+    p00, p11, p01 = _stress(f00, f10, f01, f11, nu[t])
     # F P, row by row: (F P)[r, q] = F[r, 0] P[0, q] + F[r, 1] P[1, q]
     m00 = f00 * p00 + f01 * p01
     m01 = f00 * p01 + f01 * p11
     m10 = f10 * p00 + f11 * p01
     m11 = f10 * p01 + f11 * p11
-    s = 2.0 * P[t, 10]
+    s = 2.0 * k[t]
     # (F P beta)[r, n] = (F P)[r, 0] beta[0, n] + (F P)[r, 1] beta[1, n], times 2 k
-    b00, b01, b02 = P[t, 4], P[t, 5], P[t, 6]
-    b10, b11, b12 = P[t, 7], P[t, 8], P[t, 9]
+    b00, b01, b02 = beta[t, 0, 0], beta[t, 0, 1], beta[t, 0, 2]
+    b10, b11, b12 = beta[t, 1, 0], beta[t, 1, 1], beta[t, 1, 2]
     return (s * (m00 * b00 + m01 * b10), s * (m10 * b00 + m11 * b10),
             s * (m00 * b01 + m01 * b11), s * (m10 * b01 + m11 * b11),
             s * (m00 * b02 + m01 * b12), s * (m10 * b02 + m11 * b12))
@@ -122,113 +119,168 @@ def hinge_turns(x: FloatArray, i1: IntArray, i2: IntArray,
 
 
 @_jit
-def _bending_terms(x: FloatArray, a: int, b: int, c: int, P: FloatArray, t: int) -> Terms:
+def _bending_terms(x: FloatArray, a: int, b: int, c: int, cc: FloatArray, turn: FloatArray,
+                   t: int) -> Terms:
     """dW/dx = c (theta - theta0) dtheta/dx of hinge t: (x_a, y_a, x_b, y_b, x_c, y_c)."""
     e1x, e1y, e2x, e2y, ee1, ee2 = _hinge(x, a, b, c)
-    s = P[t, 0] * P[t, 1]
+    s = cc[t] * turn[t]
     g1x, g1y = -e1y / ee1, e1x / ee1  # perp(e1) / |e1|^2
     g3x, g3y = -e2y / ee2, e2x / ee2
     return (s * g1x, s * g1y, s * (-g1x - g3x), s * (-g1y - g3y), s * g3x, s * g3y)
 
 
 # ------------------------------------------------------------------ gradients, in blocks
+# A block (``blocks.TupleBlocks``) sets acc over its particles to 0.0 + the terms of its
+# instances in instance order. One loop per force, each calling its terms directly: a
+# shared loop that chose the force's terms per instance ran 2.4x slower.
 @_jit
-def _terms(kind: int, x: FloatArray, a: int, b: int, c: int, P: FloatArray, t: int) -> Terms:
-    if kind == CST:
-        return _cst_terms(x, a, b, c, P, t)
-    return _bending_terms(x, a, b, c, P, t)
-
-
-@_jit
-def _block(kind: int, blk: int, x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray,
-           P: FloatArray, starts: IntArray, offsets: IntArray, listed: IndexArray,
-           owned: IndexArray, acc: FloatArray) -> None:
-    """Block blk (``blocks.TupleBlocks``): acc over its particles = 0.0 + the terms of its
-    instances in instance order."""
-    lo, hi = 2 * starts[blk], 2 * starts[blk + 1]
-    for q in range(lo, hi):
+def _zero(acc: FloatArray, starts: IntArray, blk: int) -> None:
+    for q in range(2 * starts[blk], 2 * starts[blk + 1]):
         acc[q] = 0.0
-    if listed.size == 0:  # one block: every instance, every particle its own
+
+
+@_jit
+def _add_all(acc: FloatArray, a: int, b: int, c: int, g: Terms) -> None:
+    """One block: every vertex is the block's."""
+    acc[2 * a] += g[0]
+    acc[2 * a + 1] += g[1]
+    acc[2 * b] += g[2]
+    acc[2 * b + 1] += g[3]
+    acc[2 * c] += g[4]
+    acc[2 * c + 1] += g[5]
+
+
+@_jit
+def _add_owned(A: FloatArray, owned: IndexArray, e: int, g: Terms) -> None:
+    """A listed instance: only the vertices the block owns (A indexed from its first)."""
+    for n in range(3):
+        q = owned[e, n]
+        if q >= 0:
+            A[2 * q] += g[2 * n]
+            A[2 * q + 1] += g[2 * n + 1]
+
+
+@_jit
+def _cst_block(blk: int, x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray,
+               G: FloatArray, beta: FloatArray, k: FloatArray, nu: FloatArray,
+               starts: IntArray, offsets: IntArray, listed: IndexArray, owned: IndexArray,
+               acc: FloatArray) -> None:
+    _zero(acc, starts, blk)
+    if listed.size == 0:
         for t in range(i1.size):
             a, b, c = i1[t], i2[t], i3[t]
-            if a < 0 or b < 0 or c < 0:  # never (checked on loading): drops numba's
-                continue                 # negative-index fix-ups from the loop
-            gax, gay, gbx, gby, gcx, gcy = _terms(kind, x, a, b, c, P, t)
-            acc[2 * a] += gax
-            acc[2 * a + 1] += gay
-            acc[2 * b] += gbx
-            acc[2 * b + 1] += gby
-            acc[2 * c] += gcx
-            acc[2 * c + 1] += gcy
+            if a >= 0 and b >= 0 and c >= 0:  # always (checked on loading): this drops
+                # numba's negative-index fix-ups from the loop
+                _add_all(acc, a, b, c, _cst_terms(x, a, b, c, G, beta, k, nu, t))
         return
-    A = acc[lo:hi]  # the block's rows, indexed from 0
+    A = acc[2 * starts[blk]:2 * starts[blk + 1]]
     for e in range(offsets[blk], offsets[blk + 1]):
         t = listed[e]
         a, b, c = i1[t], i2[t], i3[t]
-        if a < 0 or b < 0 or c < 0 or t < 0:  # never: as above
-            continue
-        g = _terms(kind, x, a, b, c, P, t)
-        for n in range(3):
-            q = owned[e, n]
-            if q >= 0:
-                A[2 * q] += g[2 * n]
-                A[2 * q + 1] += g[2 * n + 1]
+        if a >= 0 and b >= 0 and c >= 0 and t >= 0:
+            _add_owned(A, owned, e, _cst_terms(x, a, b, c, G, beta, k, nu, t))
 
 
 @_jit
-def _each_block(kind: int, blk: int, x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray,
-                P: FloatArray, starts: IntArray, offsets: IntArray, listed: IndexArray,
-                owned: IndexArray, acc: FloatArray) -> None:
-    # kind tested once here, so that each loop is compiled for one kind of force
-    if kind == CST:
-        _block(CST, blk, x, i1, i2, i3, P, starts, offsets, listed, owned, acc)
-    else:
-        _block(BENDING, blk, x, i1, i2, i3, P, starts, offsets, listed, owned, acc)
+def _bending_block(blk: int, x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray,
+                   cc: FloatArray, turn: FloatArray, starts: IntArray, offsets: IntArray,
+                   listed: IndexArray, owned: IndexArray, acc: FloatArray) -> None:
+    _zero(acc, starts, blk)
+    if listed.size == 0:
+        for t in range(i1.size):
+            a, b, c = i1[t], i2[t], i3[t]
+            if a >= 0 and b >= 0 and c >= 0:  # always: as in _cst_block
+                _add_all(acc, a, b, c, _bending_terms(x, a, b, c, cc, turn, t))
+        return
+    A = acc[2 * starts[blk]:2 * starts[blk + 1]]
+    for e in range(offsets[blk], offsets[blk + 1]):
+        t = listed[e]
+        a, b, c = i1[t], i2[t], i3[t]
+        if a >= 0 and b >= 0 and c >= 0 and t >= 0:
+            _add_owned(A, owned, e, _bending_terms(x, a, b, c, cc, turn, t))
 
 
 @_jit
-def _serial(kind: int, x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray, P: FloatArray,
-            starts: IntArray, offsets: IntArray, listed: IndexArray, owned: IndexArray,
-            grad: FloatArray) -> None:
+def _cst_serial(x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray, G: FloatArray,
+                beta: FloatArray, k: FloatArray, nu: FloatArray, starts: IntArray,
+                offsets: IntArray, listed: IndexArray, owned: IndexArray,
+                grad: FloatArray) -> None:
     acc = np.empty_like(grad)
     for blk in range(starts.size - 1):
-        _each_block(kind, blk, x, i1, i2, i3, P, starts, offsets, listed, owned, acc)
+        _cst_block(blk, x, i1, i2, i3, G, beta, k, nu, starts, offsets, listed, owned, acc)
     for q in range(grad.size):
         grad[q] += acc[q]
 
 
 @_pjit
-def _parallel(kind: int, x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray,
-              P: FloatArray, starts: IntArray, offsets: IntArray, listed: IndexArray,
-              owned: IndexArray, grad: FloatArray) -> None:
+def _cst_parallel(x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray, G: FloatArray,
+                  beta: FloatArray, k: FloatArray, nu: FloatArray, starts: IntArray,
+                  offsets: IntArray, listed: IndexArray, owned: IndexArray,
+                  grad: FloatArray) -> None:
     acc = np.empty_like(grad)
     for blk in prange(starts.size - 1):
-        _each_block(kind, blk, x, i1, i2, i3, P, starts, offsets, listed, owned, acc)
+        _cst_block(blk, x, i1, i2, i3, G, beta, k, nu, starts, offsets, listed, owned, acc)
         for q in range(2 * starts[blk], 2 * starts[blk + 1]):
             grad[q] += acc[q]
 
 
-def triples_add(kind: int, x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray,
-                P: FloatArray, blocks: TupleBlocks, grad: FloatArray) -> None:
-    """``grad += dW/dx`` of every instance of ``kind`` (grad (2N,), joules per metre), each
-    particle's terms summed from 0.0 in instance order and then added, as the numpy path's
-    CSR scatter does before its ``+=``; on ``blocks``' threads where their tuner finds it
-    pays (the same bits on any number)."""
+@_jit
+def _bending_serial(x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray, cc: FloatArray,
+                    turn: FloatArray, starts: IntArray, offsets: IntArray, listed: IndexArray,
+                    owned: IndexArray, grad: FloatArray) -> None:
+    acc = np.empty_like(grad)
+    for blk in range(starts.size - 1):
+        _bending_block(blk, x, i1, i2, i3, cc, turn, starts, offsets, listed, owned, acc)
+    for q in range(grad.size):
+        grad[q] += acc[q]
+
+
+@_pjit
+def _bending_parallel(x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray,
+                      cc: FloatArray, turn: FloatArray, starts: IntArray, offsets: IntArray,
+                      listed: IndexArray, owned: IndexArray, grad: FloatArray) -> None:
+    acc = np.empty_like(grad)
+    for blk in prange(starts.size - 1):
+        _bending_block(blk, x, i1, i2, i3, cc, turn, starts, offsets, listed, owned, acc)
+        for q in range(2 * starts[blk], 2 * starts[blk + 1]):
+            grad[q] += acc[q]
+
+
+def _on_blocks(serial: Callable[..., None], parallel: Callable[..., None], args: tuple,  # type: ignore[type-arg]
+               blocks: TupleBlocks, grad: FloatArray) -> None:
+    """``serial`` or ``parallel`` over ``blocks`` (then ``grad``), on the threads their tuner
+    finds faster; one thread runs one block (a tighter loop, instances across blocks once)."""
     def on(b: TupleBlocks) -> tuple:  # type: ignore[type-arg]
-        return (kind, x, i1, i2, i3, P, b.starts, b.offsets, b.listed, b.owned, grad)
+        return (*args, b.starts, b.offsets, b.listed, b.owned, grad)
 
     if blocks.count == 1:
-        _serial(*on(blocks))
+        serial(*on(blocks))
         return
 
     def run(threads: int) -> None:
-        if threads == 1:  # one block: a tighter loop, the instances across blocks once
-            _serial(*on(one_tuple_block(grad.size // 2, i1.size, 3)))
+        if threads == 1:
+            serial(*on(one_tuple_block(grad.size // 2, args[1].size, 3)))
             return
         with numba_threads(threads):
-            _parallel(*on(blocks))
+            parallel(*on(blocks))
 
     blocks.tuner.run(run)
+
+
+def cst_gradient_add(x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray, G: FloatArray,
+                     beta: FloatArray, k: FloatArray, nu: FloatArray, blocks: TupleBlocks,
+                     grad: FloatArray) -> None:
+    """``grad += dW/dx`` of every triangle (grad (2N,), joules per metre), each particle's
+    terms summed from 0.0 in triangle order and then added, as the numpy path's CSR
+    scatter does before its ``+=``; the same bits on any number of threads."""
+    _on_blocks(_cst_serial, _cst_parallel, (x, i1, i2, i3, G, beta, k, nu), blocks, grad)
+
+
+def bending_gradient_add(x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray,
+                         c: FloatArray, turn: FloatArray, blocks: TupleBlocks,
+                         grad: FloatArray) -> None:
+    """``grad += dW/dx`` of every hinge, as :func:`cst_gradient_add` adds the triangles'."""
+    _on_blocks(_bending_serial, _bending_parallel, (x, i1, i2, i3, c, turn), blocks, grad)
 
 
 # ------------------------------------------------------------------ local Hessians
@@ -242,8 +294,8 @@ def _symmetric_into(L: FloatArray, scale: float, row: FloatArray) -> None:
 
 
 @_jit
-def cst_hessians(x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray, P: FloatArray,
-                 scale: float) -> FloatArray:
+def cst_hessians(x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray, G: FloatArray,
+                 beta: FloatArray, k: FloatArray, nu: FloatArray, scale: float) -> FloatArray:
     """``scale * sym(2 k (J^T Q J + (beta^T P beta) (x) I2))`` per triangle, (K, 36): the 6x6
     block row-major over the dofs (x1, y1, x2, y2, x3, y3), as
     ``sparse.local_pattern(particle_dofs(i1, i2, i3))`` lays them out; sym(L) = (L + L^T) / 2."""
@@ -254,11 +306,11 @@ def cst_hessians(x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray, P: Flo
     L = np.empty((6, 6))
     geo = np.empty((3, 3))
     for t in range(K):
-        f00, f10, f01, f11 = _deformation(x, i1[t], i2[t], i3[t], P, t)
-        v = P[t, 11]
+        f00, f10, f01, f11 = _deformation(x, i1[t], i2[t], i3[t], G, t)
+        v = nu[t]
         p00, p11, p01 = _stress(f00, f10, f01, f11, v)
         for n in range(3):
-            b0, b1 = P[t, 4 + n], P[t, 7 + n]
+            b0, b1 = beta[t, 0, n], beta[t, 1, n]
             J[0, 2 * n], J[0, 2 * n + 1] = (2.0 * b0) * f00, (2.0 * b0) * f10
             J[1, 2 * n], J[1, 2 * n + 1] = (2.0 * b1) * f01, (2.0 * b1) * f11
             J[2, 2 * n] = b0 * f01 + b1 * f00
@@ -273,11 +325,11 @@ def cst_hessians(x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray, P: Flo
                 L[p, q] = J[0, p] * QJ[0, q] + J[1, p] * QJ[1, q] + J[2, p] * QJ[2, q]
         for n in range(3):
             # (beta^T P)[n, q] = beta[0, n] P[0, q] + beta[1, n] P[1, q]
-            bp0 = P[t, 4 + n] * p00 + P[t, 7 + n] * p01
-            bp1 = P[t, 4 + n] * p01 + P[t, 7 + n] * p11
+            bp0 = beta[t, 0, n] * p00 + beta[t, 1, n] * p01
+            bp1 = beta[t, 0, n] * p01 + beta[t, 1, n] * p11
             for m in range(3):
-                geo[n, m] = bp0 * P[t, 4 + m] + bp1 * P[t, 7 + m]
-        s = 2.0 * P[t, 10]
+                geo[n, m] = bp0 * beta[t, 0, m] + bp1 * beta[t, 1, m]
+        s = 2.0 * k[t]
         for n in range(3):
             for m in range(3):
                 L[2 * n, 2 * m] += geo[n, m]
@@ -300,8 +352,8 @@ def _angle_hessian_into(ex: float, ey: float, ee: float, H: FloatArray) -> None:
 
 
 @_jit
-def bending_hessians(x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray, P: FloatArray,
-                     scale: float) -> FloatArray:
+def bending_hessians(x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray,
+                     cc: FloatArray, turn: FloatArray, scale: float) -> FloatArray:
     """``scale * sym(c (dtheta dtheta^T + (theta - theta0) d2theta))`` per hinge, (K, 36),
     laid out as :func:`cst_hessians`; d2theta = [[-A, A, 0], [A, B - A, -B], [0, -B, B]]
     over the vertices, A and B the angle Hessians of e1 and e2."""
@@ -325,7 +377,7 @@ def bending_hessians(x: FloatArray, i1: IntArray, i2: IntArray, i3: IntArray, P:
                 h[r, q], h[r, 2 + q], h[r, 4 + q] = -A[r, q], A[r, q], 0.0
                 h[2 + r, q], h[2 + r, 2 + q], h[2 + r, 4 + q] = A[r, q], B[r, q] - A[r, q], -B[r, q]
                 h[4 + r, q], h[4 + r, 2 + q], h[4 + r, 4 + q] = 0.0, -B[r, q], B[r, q]
-        c, s = P[t, 0], P[t, 1]
+        c, s = cc[t], turn[t]
         for p in range(6):
             for q in range(6):
                 L[p, q] = c * (d[p] * d[q] + s * h[p, q])
@@ -339,16 +391,17 @@ def warm(parallel: bool = True) -> None:
     x = np.array([0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0])
     ends = np.array([[0, 1, 2], [1, 3, 2]], np.int64)
     idx = [np.ascontiguousarray(ends[:, n]) for n in range(3)]
-    cst = np.array([[1.0, 0.0, 0.0, 1.0, -1.0, 1.0, 0.0, -1.0, 0.0, 1.0, 1.0, 0.3]] * 2)
-    bending = np.array([[1.0, 0.5]] * 2)
+    G = np.stack([np.eye(2)] * 2)
+    beta = np.array([[[-1.0, 1.0, 0.0], [-1.0, 0.0, 1.0]]] * 2)
+    one, nu = np.ones(2), np.full(2, 0.3)
     single = one_tuple_block(4, 2, 3)
     # particles 0, 1 and 2, 3: both triangles touch both blocks
     two = TupleBlocks(np.array([0, 2, 4], np.int64), np.array([0, 2, 4], np.int64),
                       np.array([0, 1, 0, 1], np.int32),
                       np.array([[0, 1, -1], [1, -1, -1], [-1, -1, 0], [-1, 1, 0]], np.int32))
     for blocks in (single, two) if parallel else (single,):
-        for kind, P in ((CST, cst), (BENDING, bending)):
-            triples_add(kind, x, *idx, P, blocks, np.zeros(8))
-    cst_hessians(x, *idx, cst, 1.0)
-    bending_hessians(x, *idx, bending, 1.0)
+        cst_gradient_add(x, *idx, G, beta, one, nu, blocks, np.zeros(8))
+        bending_gradient_add(x, *idx, one, nu, blocks, np.zeros(8))
+    cst_hessians(x, *idx, G, beta, one, nu, 1.0)
+    bending_hessians(x, *idx, one, nu, 1.0)
     hinge_turns(x, *idx)

@@ -39,7 +39,8 @@ def _pool() -> ThreadPoolExecutor:
                                            thread_name_prefix="fosssim-kernels"))
     return _threads[0]
 
-__all__ = ["pairs_add", "allpairs_gravity_add", "symplectic_fused", "spring_energies", "warm",
+__all__ = ["pairs_add", "allpairs_gravity_add", "symplectic_fused", "symplectic_update",
+           "explicit_update", "spring_energies", "warm",
            "SPRING", "GRAVITY", "MASS_FIELD", "UNIT_FIELD", "DRAG"]
 
 FloatArray = NDArray[np.float64]
@@ -326,6 +327,38 @@ def symplectic_fused(x: FloatArray, v: FloatArray, m: FloatArray, fixed: NDArray
     return x_new, v_new
 
 
+@_jit
+def symplectic_update(grad: FloatArray, x: FloatArray, v: FloatArray, m: FloatArray,
+                      fixed_dofs: NDArray[np.bool_],
+                      dt: float) -> tuple[FloatArray, FloatArray]:
+    """The update of symplectic Euler from a gradient, in one pass: F = -grad (0.0 on
+    fixed dofs), v' = v + dt (F / m), x' = x + dt v'; the same operations as the integrator's
+    numpy lines. ``grad``, ``x``, ``v``, ``m``, ``fixed_dofs`` (2N,)."""
+    x_new = np.empty_like(x)
+    v_new = np.empty_like(v)
+    for q in range(x.size):
+        f = 0.0 if fixed_dofs[q] else -grad[q]
+        vq = v[q] + dt * (f / m[q])
+        v_new[q] = vq
+        x_new[q] = x[q] + dt * vq
+    return x_new, v_new
+
+
+@_jit
+def explicit_update(grad: FloatArray, x: FloatArray, v: FloatArray, m: FloatArray,
+                    fixed_dofs: NDArray[np.bool_],
+                    dt: float) -> tuple[FloatArray, FloatArray]:
+    """The update of explicit Euler from a gradient, in one pass: F = -grad (0.0 on fixed
+    dofs), x' = x + dt v, v' = v + dt (F / m); the integrator's numpy lines."""
+    x_new = np.empty_like(x)
+    v_new = np.empty_like(v)
+    for q in range(x.size):
+        f = 0.0 if fixed_dofs[q] else -grad[q]
+        x_new[q] = x[q] + dt * v[q]
+        v_new[q] = v[q] + dt * (f / m[q])
+    return x_new, v_new
+
+
 # ------------------------------------------------------------------ energies
 @_jit
 def spring_energies(x: FloatArray, i: IntArray, j: IntArray, k: FloatArray,
@@ -531,3 +564,5 @@ def warm(parallel: bool = True) -> None:
     for c in cols:
         allpairs_gravity_add(x, m, 1.0, c, np.zeros(8))
     spring_energies(x, i, j, p, p)
+    for update in (symplectic_update, explicit_update):
+        update(np.zeros(8), x, v, m, np.zeros(8, np.bool_), 1e-3)
