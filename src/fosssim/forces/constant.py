@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -41,9 +42,14 @@ class UniformField(Force):
         wx, wy = float(np.sum(w * x[0::2])), float(np.sum(w * x[1::2]))
         return float(-sum(fx * wx + fy * wy for fx, fy in self.f))
 
+    @cached_property
+    def terms(self) -> list[FloatArray]:
+        """Each element's gradient w * (fx, fy, fx, fy, ...), (2N,): the same at every step."""
+        return [self.w * np.tile(f, self.n) for f in self.f]
+
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
-        for f in self.f:  # one pass per element, vectorized over particles
-            grad -= self.w * np.tile(f, self.n)
+        for term in self.terms:  # one pass per element, vectorized over particles
+            grad -= term
 
 
 class ConstantForce(UniformField):
