@@ -76,6 +76,32 @@ def test_gravity_pairs_are_the_numpy_scatter_bit_for_bit(parts: int) -> None:
     assert np.array_equal(out, ref)
 
 
+@pytest.mark.parametrize("topology", ["cloth", "random"])
+@pytest.mark.parametrize("parts", [1, 2, 5])
+def test_vortex_pairs_are_the_numpy_scatter_bit_for_bit(topology: str, parts: int) -> None:
+    x, i, j, n = springs_of(topology, 30)
+    v = rng.normal(size=2 * n)
+    kbs, kvc = rng.uniform(-2, 2, i.size), rng.uniform(0.1, 1, i.size)
+    start = rng.normal(size=2 * n)
+    ref = start + Scatter.pairs(i, j, 2 * n)(pairs.vortex_gradients(x, v, i, j, kbs, kvc))
+    out = start.copy()
+    P.pairs_add(P.VORTEX, x, v, i, j, kbs, kvc, kvc, False, forced_split(i, j, n, parts), out)
+    assert np.array_equal(out, ref)
+
+
+def test_vortex_pair_by_hand() -> None:
+    # centre at the origin, the driven particle at (2, 0) moving with (0, 1):
+    # F_j = kvc / 4 (kbs (0, 1) - (0, 1)), and -F_j on the centre
+    x = np.array([0.0, 0.0, 2.0, 0.0])
+    v = np.array([0.0, 0.0, 0.0, 1.0])
+    out = np.zeros(4)
+    i, j = np.array([0]), np.array([1])
+    P.pairs_add(P.VORTEX, x, v, i, j, np.array([3.0]), np.array([0.5]), np.array([0.5]),
+                False, one_block(2, 1), out)
+    F = 0.5 / 4 * (3.0 - 1.0)
+    np.testing.assert_allclose(out, [0.0, F, 0.0, -F])  # gradients: -F on j, +F on i
+
+
 @pytest.mark.parametrize("n", [2, 3, 65, 400, 1100])
 @pytest.mark.parametrize("parts", [1, 2, 3, 4])
 def test_all_pairs_gravity_uses_the_symmetry_and_keeps_the_bits(n: int, parts: int) -> None:

@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fosssim.forces.base import Instances, FloatArray, Force, Param, pair_geometry
+from fosssim import kernels
+from fosssim.forces.base import FloatArray, Force, Instances, Param
+from fosssim.kernels import pairs
+from fosssim.kernels.blocks import Blocks, split
 from fosssim.sparse import Scatter
 
 if TYPE_CHECKING:
@@ -29,20 +33,32 @@ class VortexForce(Force):
 
     def __init__(self, instances: Instances, system: System):
         super().__init__(instances, system)
-        self.i = self.column(instances, "i", np.int64)
-        self.j = self.column(instances, "j", np.int64)
-        self.kbs = self.column(instances, "kbs")
-        self.kvc = self.column(instances, "kvc")
+        self.i = np.ascontiguousarray(self.column(instances, "i", np.int64))
+        self.j = np.ascontiguousarray(self.column(instances, "j", np.int64))
+        self.kbs = np.ascontiguousarray(self.column(instances, "kbs"))
+        self.kvc = np.ascontiguousarray(self.column(instances, "kvc"))
         self.size = 2 * system.n
-        self.scatter = Scatter.pairs(self.i, self.j, self.size)
+
+    @cached_property
+    def scatter(self) -> Scatter:
+        """The plain path's scatter of per-pair vectors; built on first use only."""
+        return Scatter.pairs(self.i, self.j, self.size)
+
+    @cached_property
+    def blocks(self) -> Blocks:
+        """The compiled path's split of the particles (speed only: the sums do not change)."""
+        n = self.size // 2
+        return split(self.i, self.j, n, kernels.threads_for(self.i.size + n))
 
     @classmethod
     def check_instance(cls, params, index, scene):  # type: ignore[no-untyped-def]
         return cls.distinct_particles(params, index, ("i", "j"))
 
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
-        _, l, n = pair_geometry(x, self.i, self.j)
-        V = v.reshape(-1, 2)
-        perp = np.stack([-n[:, 1], n[:, 0]], axis=1)
-        Fj = (self.kvc / (l * l))[:, None] * (self.kbs[:, None] * perp - (V[self.j] - V[self.i]))
-        grad += self.scatter(-Fj)  # +grad U on j is -F_j
+        compiled = kernels.compiled()
+        if compiled is not None and grad.flags.c_contiguous:
+            compiled.pairs_add(compiled.VORTEX, np.ascontiguousarray(x, np.float64),
+                               np.ascontiguousarray(v, np.float64), self.i, self.j, self.kbs,
+                               self.kvc, self.kvc, False, self.blocks, grad)
+            return
+        grad += self.scatter(pairs.vortex_gradients(x, v, self.i, self.j, self.kbs, self.kvc))

@@ -1,4 +1,4 @@
-"""Per-pair gradients of springs and gravitation, in numpy (the plain path).
+"""Per-pair gradients of springs, gravitation and vortices, in numpy (the plain path).
 
 Shapes: ``x``, ``v`` are (2N,) float64 (particle p at [2p, 2p+1]); ``i``, ``j`` are (K,)
 int64 particle indices; per-pair parameters are (K,). Each function returns ``g`` of
@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["differences", "spring_gradients", "gravity_gradients"]
+__all__ = ["differences", "spring_gradients", "gravity_gradients", "vortex_gradients"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -50,3 +50,19 @@ def gravity_gradients(x: FloatArray, i: IntArray, j: IntArray, Gmm: FloatArray) 
     ``(Gmm / (l^2 l)) d`` (one square root and one division a pair)."""
     d, l2 = differences(x, i, j)
     return (Gmm / (l2 * np.sqrt(l2)))[:, None] * d
+
+
+def vortex_gradients(x: FloatArray, v: FloatArray, i: IntArray, j: IntArray, kbs: FloatArray,
+                     kvc: FloatArray) -> FloatArray:
+    """Vortices around i driving j, F_j = kvc / l^2 (kbs perp(n) - (v_j - v_i)) with
+    perp(n) = (-n_y, n_x): ``-F_j`` (no energy: the "gradient" the integrators add)."""
+    d, l2 = differences(x, i, j)
+    l = np.sqrt(l2)
+    n = d / l[:, None]
+    V = v.reshape(-1, 2)
+    dv = V[j] - V[i]
+    s = kvc / (l * l)
+    F = np.empty_like(d)
+    F[:, 0] = s * (kbs * -n[:, 1] - dv[:, 0])
+    F[:, 1] = s * (kbs * n[:, 0] - dv[:, 1])
+    return -F

@@ -41,7 +41,7 @@ def _pool() -> ThreadPoolExecutor:
 
 __all__ = ["pairs_add", "allpairs_gravity_add", "symplectic_fused", "symplectic_update",
            "explicit_update", "spring_energies", "warm",
-           "SPRING", "GRAVITY", "MASS_FIELD", "UNIT_FIELD", "DRAG"]
+           "SPRING", "GRAVITY", "VORTEX", "MASS_FIELD", "UNIT_FIELD", "DRAG"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -52,6 +52,7 @@ _pjit = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy", 
 
 SPRING = 0   # p1 = k, p2 = l0, p3 = b
 GRAVITY = 1  # p1 = G m_i m_j
+VORTEX = 2   # p1 = kbs, p2 = kvc (a velocity-dependent pair force with no energy)
 # Per-particle terms of the fused step, in the forces' order (``ops``: kind, ax, ay):
 MASS_FIELD = 0  # grad -= m * (ax, ay)          (simple gravity)
 UNIT_FIELD = 1  # grad -= 1.0 * (ax, ay)        (constant force)
@@ -70,6 +71,14 @@ def _pair(kind: int, x: FloatArray, v: FloatArray, a: int, c: int, p1: float, p2
         s = p1 / (l2 * np.sqrt(l2))
         return s * dx, s * dy
     l = np.sqrt(l2)
+    if kind == VORTEX:
+        # -F_j, F_j = kvc / (l l) (kbs perp(n) - (v_j - v_i)), as ``pairs.vortex_gradients``
+        s = p2 / (l * l)
+        nx = dx / l
+        ny = dy / l
+        fx = s * (p1 * -ny - (v[2 * c] - v[2 * a]))
+        fy = s * (p1 * nx - (v[2 * c + 1] - v[2 * a + 1]))
+        return -fx, -fy
     s = p1 * (l - p2) / l
     gx = s * dx
     gy = s * dy
@@ -136,12 +145,17 @@ def _pairs_block(t: int, kind: int, x: FloatArray, v: FloatArray, i: IntArray, j
     if listed.size == 0:
         if kind == GRAVITY:
             _all_block(GRAVITY, x, v, i, j, p1, p2, p3, False, acc)
+        elif kind == VORTEX:
+            _all_block(VORTEX, x, v, i, j, p1, p2, p3, False, acc)
         elif damped:
             _all_block(SPRING, x, v, i, j, p1, p2, p3, True, acc)
         else:
             _all_block(SPRING, x, v, i, j, p1, p2, p3, False, acc)
     elif kind == GRAVITY:
         _listed_block(t, GRAVITY, x, v, p1, p2, p3, False, starts, offsets, listed, gi, gj,
+                      si, sj, acc)
+    elif kind == VORTEX:
+        _listed_block(t, VORTEX, x, v, p1, p2, p3, False, starts, offsets, listed, gi, gj,
                       si, sj, acc)
     elif damped:
         _listed_block(t, SPRING, x, v, p1, p2, p3, True, starts, offsets, listed, gi, gj,
@@ -557,7 +571,7 @@ def warm(parallel: bool = True) -> None:
                         [np.array([0, 1], np.int64), np.array([1, 2], np.int64)])
     ops = (np.array([MASS_FIELD, UNIT_FIELD, DRAG], np.int64), np.ones(3), np.ones(3))
     for blocks in (one, two) if parallel else (one,):
-        for kind in (SPRING, GRAVITY):
+        for kind in (SPRING, GRAVITY, VORTEX):
             pairs_add(kind, x, v, i, j, p, p, p, True, blocks, np.zeros(8))
         symplectic_fused(x, v, m, fixed, i, j, p, p, p, True, *ops, 1e-3, blocks)
     cols = [np.array([0, 4], np.int64)] + ([np.array([0, 2, 4], np.int64)] if parallel else [])
