@@ -10,16 +10,16 @@ import numpy as np
 from fosssim import kernels
 from fosssim.forces.base import (EYE2, FloatArray, Force, Instances, IntArray, Param, outer,
                                  pair_blocks, pair_geometry)
+from fosssim.forces.pair import PairTerms
 from fosssim.kernels import pairs
-from fosssim.kernels.blocks import Blocks, split
 from fosssim.kernels.tuning import ThreadTuner
-from fosssim.sparse import Scatter, Triplets, local_pattern, pair_dofs
+from fosssim.sparse import Triplets, local_pattern, pair_dofs
 
 if TYPE_CHECKING:
     from fosssim.system import System
 
 
-class GravitationalForce(Force):
+class GravitationalForce(PairTerms, Force):
     """U = -G m_i m_j / l between particles i and j (no softening)."""
 
     xml_name = "gravitationalforce"
@@ -46,17 +46,6 @@ class GravitationalForce(Force):
         if (n > 1 and self.count == n * (n - 1) // 2 and np.all(G == G[0])
                 and _is_triu(self.i, self.j, n)):
             self.all_pairs_G = float(G[0])
-
-    @cached_property
-    def scatter(self) -> Scatter:
-        """The plain path's scatter of per-pair vectors; built on first use only."""
-        return Scatter.pairs(self.i, self.j, self.size)
-
-    @cached_property
-    def blocks(self) -> Blocks:
-        """The compiled path's split of the particles (speed only: the sums do not change)."""
-        n = self.size // 2
-        return split(self.i, self.j, n, kernels.threads_for(self.i.size + n))
 
     @cached_property
     def columns(self) -> IntArray:

@@ -10,15 +10,15 @@ import numpy as np
 from fosssim import kernels
 from fosssim.forces.base import (EYE2, FloatArray, Force, Instances, IntArray, Param, outer,
                                  pair_blocks, pair_geometry)
+from fosssim.forces.pair import PairTerms
 from fosssim.kernels import pairs
-from fosssim.kernels.blocks import Blocks, split
-from fosssim.sparse import Scatter, Triplets, local_pattern, pair_dofs
+from fosssim.sparse import Triplets, local_pattern, pair_dofs
 
 if TYPE_CHECKING:
     from fosssim.system import System
 
 
-class HookeanPairs:
+class HookeanPairs(PairTerms):
     """What springs along particle pairs share: U = k/2 (l - l0)^2 per pair, with damping
     b n (n . dv) where ``damped``. A force class sets ``i``, ``j`` (K,) int64, ``k``, ``l0``,
     ``b`` (K,) float64, ``damped`` and ``size`` (2N) and gets the energy, the gradient and
@@ -31,17 +31,6 @@ class HookeanPairs:
     b: FloatArray
     damped: bool
     size: int
-
-    @cached_property
-    def scatter(self) -> Scatter:
-        """The plain path's scatter of per-spring vectors; built on first use only."""
-        return Scatter.pairs(self.i, self.j, self.size)
-
-    @cached_property
-    def blocks(self) -> Blocks:
-        """The compiled path's split of the particles (speed only: the sums do not change)."""
-        n = self.size // 2
-        return split(self.i, self.j, n, kernels.threads_for(self.i.size + n))
 
     @cached_property
     def pattern(self) -> tuple[IntArray, IntArray]:

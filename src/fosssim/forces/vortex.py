@@ -2,22 +2,20 @@
 
 from __future__ import annotations
 
-from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from fosssim import kernels
 from fosssim.forces.base import FloatArray, Force, Instances, Param
+from fosssim.forces.pair import PairTerms
 from fosssim.kernels import pairs
-from fosssim.kernels.blocks import Blocks, split
-from fosssim.sparse import Scatter
 
 if TYPE_CHECKING:
     from fosssim.system import System
 
 
-class VortexForce(Force):
+class VortexForce(PairTerms, Force):
     """F_j = kvc/l^2 (kbs perp(n) - (v_j - v_i)), F_i = -F_j. No energy, no Hessian."""
 
     xml_name = "vortexforce"
@@ -38,17 +36,6 @@ class VortexForce(Force):
         self.kbs = np.ascontiguousarray(self.column(instances, "kbs"))
         self.kvc = np.ascontiguousarray(self.column(instances, "kvc"))
         self.size = 2 * system.n
-
-    @cached_property
-    def scatter(self) -> Scatter:
-        """The plain path's scatter of per-pair vectors; built on first use only."""
-        return Scatter.pairs(self.i, self.j, self.size)
-
-    @cached_property
-    def blocks(self) -> Blocks:
-        """The compiled path's split of the particles (speed only: the sums do not change)."""
-        n = self.size // 2
-        return split(self.i, self.j, n, kernels.threads_for(self.i.size + n))
 
     @classmethod
     def check_instance(cls, params, index, scene):  # type: ignore[no-untyped-def]
