@@ -17,7 +17,7 @@ Shapes (K instances, N particles): ``x`` (2N,) float64 positions (metres); ``i1`
 theta - theta0 at this ``x`` (radians): the turning angle theta = atan2(e1 x e2, e1 . e2)
 is numpy's ``arctan2`` of :func:`hinge_turns` in both paths, since numpy's arctan2 and the
 C library's atan2 (which compiled code calls) differ in the last bit for some arguments
-(7 % of random ones on this machine). (Separate arrays, not one row of parameters per
+(7 % of random ones on this machine, where numpy uses its own vector atan2 for AVX-512). (Separate arrays, not one row of parameters per
 instance: packed rows made the triangles' loop 35 % slower.)
 
 Importing this module raises ImportError where numba is not installed.
