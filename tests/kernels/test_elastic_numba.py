@@ -200,3 +200,47 @@ def test_a_run_is_the_numpy_run(monkeypatch: pytest.MonkeyPatch, body: str,
     np.testing.assert_array_equal(state, plain(monkeypatch, run))
     moved = state[:state.size // 2] - Simulation(scene).x
     assert np.all(np.isfinite(state)) and np.abs(moved).max() > 0
+
+
+def test_a_subclass_with_its_own_material_keeps_its_own_derivatives() -> None:
+    # the compiled kernels hard-code the built-in formulas: a subclass takes the numpy path
+    class Stiffer(ElasticBodyCSTForce):
+        xml_name = "stiffercst"
+
+        def _stress(self, F):  # type: ignore[no-untyped-def]
+            exx, eyy, exy, P = super()._stress(F)
+            return exx, eyy, exy, 3.0 * P
+
+    system = sheet()
+    f = force_of(system, ElasticBodyCSTForce)
+    mine = Stiffer.__new__(Stiffer)
+    mine.__dict__.update(f.__dict__)
+    x = deformed(system, 0.05)
+    g, h = np.zeros_like(x), np.zeros_like(x)
+    f.add_gradient(x, np.zeros_like(x), g)
+    mine.add_gradient(x, np.zeros_like(x), h)
+    np.testing.assert_allclose(h, 3.0 * g, rtol=1e-12, atol=1e-12 * np.abs(g).max())
+
+
+def test_warm_loads_the_two_thread_kernels_too() -> None:
+    E.warm(parallel=True)
+    for kernel in (E._cst_parallel, E._bending_parallel, E._cst_serial, E._bending_serial,
+                   E.cst_hessians, E.bending_hessians, E.hinge_turns):
+        assert kernel.signatures, kernel
+
+
+def test_strided_index_columns_reach_the_kernels_contiguous() -> None:
+    tri = np.array([[0, 1, 2], [1, 3, 2]])
+    x = np.array([0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0])
+    system = System.from_arrays(x, np.zeros_like(x), np.ones(4), forces=[
+        (ElasticBodyCSTForce, {"i1": tri[:, 0], "i2": tri[:, 1], "i3": tri[:, 2],
+                               "youngsmodulus": np.full(2, 10.0),
+                               "poissonratio": np.array([[0.3, 0.0], [0.2, 0.0]])[:, 0],
+                               **{f"xb{k}{c}": x.reshape(-1, 2)[tri[:, k - 1], a]
+                                  for k in (1, 2, 3) for a, c in enumerate("xy")}})])
+    f = force_of(system, ElasticBodyCSTForce)
+    for a in (f.i1, f.i2, f.i3, f.nu, f.G, f.beta, f.k):  # type: ignore[attr-defined]
+        assert a.flags.c_contiguous
+    g = np.zeros_like(x)
+    f.add_gradient(x + 0.1, np.zeros_like(x), g)  # a rigid shift: no force
+    np.testing.assert_allclose(g, 0.0, atol=1e-12)

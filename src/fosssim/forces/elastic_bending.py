@@ -58,7 +58,7 @@ class ElasticBodyBendingForce(TripleForce):
 
     def __init__(self, instances: Instances, system: System):
         super().__init__(instances, system)
-        self.theta0 = self.column(instances, "theta0")
+        self.theta0 = np.ascontiguousarray(self.column(instances, "theta0"))
         # Rest edge lengths from the scene file's positions (frame 0), once.
         e1, e2 = self._edges(system.x0)
         rest = np.sqrt(np.einsum("ki,ki->k", e1, e1)) + np.sqrt(np.einsum("ki,ki->k", e2, e2))
@@ -110,8 +110,13 @@ class ElasticBodyBendingForce(TripleForce):
         cross, dot = elastic.hinge_turns(x, self.i1, self.i2, self.i3)
         return np.subtract(np.arctan2(cross, dot, out=cross), self.theta0, out=cross)
 
+    def _compiled(self) -> ModuleType | None:
+        """The compiled kernels (``kernels.elastic_numba``), for this class itself only: they
+        hard-code its formulas, which a subclass may change."""
+        return kernels.compiled_elastic() if type(self) is ElasticBodyBendingForce else None
+
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
-        elastic = kernels.compiled_elastic()
+        elastic = self._compiled()
         if elastic is not None and grad.flags.c_contiguous:
             x = np.ascontiguousarray(x, np.float64)
             elastic.bending_gradient_add(x, self.i1, self.i2, self.i3, self.c,
@@ -126,7 +131,7 @@ class ElasticBodyBendingForce(TripleForce):
         return (self.c * (theta - self.theta0))[:, None] * dtheta
 
     def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
-        elastic = kernels.compiled_elastic()
+        elastic = self._compiled()
         if elastic is not None:
             x = np.ascontiguousarray(x, np.float64)
             H.add_scaled(*self.pattern, elastic.bending_hessians(

@@ -22,6 +22,7 @@ exact, since eps is quadratic in x.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -78,7 +79,7 @@ class ElasticBodyCSTForce(TripleForce):
     def __init__(self, instances: Instances, system: System):
         super().__init__(instances, system)
         E = self.column(instances, "youngsmodulus")
-        self.nu = self.column(instances, "poissonratio")
+        self.nu = np.ascontiguousarray(self.column(instances, "poissonratio"))
         rest = np.stack([np.stack([self.column(instances, f"xb{k}x"),
                                    self.column(instances, f"xb{k}y")], axis=1)
                          for k in (1, 2, 3)], axis=1)  # (K, 3, 2)
@@ -150,8 +151,13 @@ class ElasticBodyCSTForce(TripleForce):
                       + 2.0 * (1.0 - nu) * exy * exy)
         return float(np.sum(W))
 
+    def _compiled(self) -> ModuleType | None:
+        """The compiled kernels (``kernels.elastic_numba``), for this class itself only: they
+        hard-code its formulas, which a subclass may change."""
+        return kernels.compiled_elastic() if type(self) is ElasticBodyCSTForce else None
+
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
-        elastic = kernels.compiled_elastic()
+        elastic = self._compiled()
         if elastic is not None and grad.flags.c_contiguous:
             elastic.cst_gradient_add(np.ascontiguousarray(x, np.float64), self.i1, self.i2,
                                      self.i3, self.G, self.beta, self.k, self.nu, self.blocks,
@@ -170,7 +176,7 @@ class ElasticBodyCSTForce(TripleForce):
         return ((2.0 * self.k)[:, None, None] * FPb).transpose(0, 2, 1)
 
     def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
-        elastic = kernels.compiled_elastic()
+        elastic = self._compiled()
         if elastic is not None:
             H.add_scaled(*self.pattern, elastic.cst_hessians(
                 np.ascontiguousarray(x, np.float64), self.i1, self.i2, self.i3, self.G,

@@ -26,14 +26,16 @@ class TripleForce(Force):
     Subclasses declare ``i1``, ``i2``, ``i3`` as particle Params, add local
     gradients (K, 6) with ``self.scatter`` and local Hessians (K, 6, 6) with
     ``H.add(*self.pattern, ...)`` (the same arrays every step, so the sparse
-    pattern is cached).
+    pattern is cached); a compiled kernel over the triples splits them with
+    ``self.blocks``.
     """
 
     def __init__(self, instances: Instances, system: System):
         super().__init__(instances, system)
-        self.i1 = self.column(instances, "i1", np.int64)
-        self.i2 = self.column(instances, "i2", np.int64)
-        self.i3 = self.column(instances, "i3", np.int64)
+        # contiguous: the compiled kernels are compiled (and warmed) for C-ordered arrays
+        self.i1 = np.ascontiguousarray(self.column(instances, "i1", np.int64))
+        self.i2 = np.ascontiguousarray(self.column(instances, "i2", np.int64))
+        self.i3 = np.ascontiguousarray(self.column(instances, "i3", np.int64))
         self.scatter = Scatter.local(self.dofs, 2 * system.n)
 
     @property

@@ -2,19 +2,19 @@
 
 Every kernel has a plain numpy form and a compiled twin that gives the same bits:
 
-- ``pairs``: per-pair gradients of springs and gravitation, (K, 2) arrays (numpy).
-- ``blocks``: a fixed split of the particles into contiguous blocks, each with the range
-  of pair indices that touch it (how the compiled kernels use both cores without
-  changing any sum's order).
+- ``pairs``: per-pair gradients of springs, gravitation and vortices, (K, 2) arrays (numpy).
+- ``blocks``: a fixed split of the particles into contiguous blocks, each with the pairs
+  (or triples) that touch it (how the compiled kernels use both cores without changing
+  any sum's order).
 - ``pairs_numba``: the compiled twins: pair gradients gathered per particle in pair
   order (the order of the numpy path's CSR scatter), the all-pairs gravitation using
-  the pair symmetry, and the fused symplectic Euler step of springs, uniform fields
-  and drag.
+  the pair symmetry, the fused symplectic Euler step of springs, uniform fields and drag,
+  and the general path's update of v and x from a gradient.
 - ``collisions_numba``: the compiled twins of collision handling (the grid broad phase,
   continuous-time and hybrid impulses, the penalty force), :func:`compiled_collisions`.
 - ``hessians_numba``: the springs' local Hessians for the implicit integrators.
-- ``elastic_numba``: the constant strain triangle's gradient and local Hessians,
-  :func:`compiled_elastic`.
+- ``elastic_numba``: the constant strain triangle's and the bending hinge's gradients and
+  local Hessians, :func:`compiled_elastic`.
 - ``tuning``: one thread or all for a kernel split into blocks, chosen by timing it.
 - ``stream``: the STREAM triad, the machine's memory bandwidth as the benchmarks use it.
 

@@ -33,7 +33,7 @@ from numba import prange
 from numpy.typing import NDArray
 
 from fosssim.kernels.blocks import TupleBlocks, one_tuple_block
-from fosssim.kernels.tuning import numba_threads
+from fosssim.kernels.tuning import ThreadTuner, numba_threads
 
 __all__ = ["cst_gradient_add", "bending_gradient_add", "cst_hessians", "bending_hessians",
            "hinge_turns", "warm"]
@@ -398,7 +398,8 @@ def warm(parallel: bool = True) -> None:
     # particles 0, 1 and 2, 3: both triangles touch both blocks
     two = TupleBlocks(np.array([0, 2, 4], np.int64), np.array([0, 2, 4], np.int64),
                       np.array([0, 1, 0, 1], np.int32),
-                      np.array([[0, 1, -1], [1, -1, -1], [-1, -1, 0], [-1, 1, 0]], np.int32))
+                      np.array([[0, 1, -1], [1, -1, -1], [-1, -1, 0], [-1, 1, 0]], np.int32),
+                      ThreadTuner(2))  # its first call runs on two threads
     for blocks in (single, two) if parallel else (single,):
         cst_gradient_add(x, *idx, G, beta, one, nu, blocks, np.zeros(8))
         bending_gradient_add(x, *idx, one, nu, blocks, np.zeros(8))

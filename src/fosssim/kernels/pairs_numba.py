@@ -62,11 +62,13 @@ DRAG = 2        # grad += ax * v                (drag, coefficient ax)
 @_jit
 def _pair(kind: int, x: FloatArray, v: FloatArray, a: int, c: int, p1: float, p2: float,
           p3: float, damped: bool) -> tuple[float, float]:
-    """+grad U on particle c of pair (a, c) (minus it on a), as ``pairs`` computes it."""
+    """+grad U on particle c of pair (a, c) (minus it on a), as ``pairs`` computes it (for a
+    vortex, which has no U: -F on c, the force's part of the gradient)."""
     dx = x[2 * c] - x[2 * a]
     dy = x[2 * c + 1] - x[2 * a + 1]
     l2 = dx * dx + dy * dy
-    # one division a pair (n = d / l is never formed), as ``pairs`` writes it
+    # springs and gravitation: one division a pair (n = d / l is never formed), as
+    # ``pairs`` writes them
     if kind == GRAVITY:
         s = p1 / (l2 * np.sqrt(l2))
         return s * dx, s * dy
@@ -194,8 +196,9 @@ def _pairs_parallel(kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: Int
 def pairs_add(kind: int, x: FloatArray, v: FloatArray, i: IntArray, j: IntArray,
               p1: FloatArray, p2: FloatArray, p3: FloatArray, damped: bool, blocks: Blocks,
               grad: FloatArray) -> None:
-    """``grad += scatter(g)`` for the pairs' gradients g (``pairs.spring_gradients`` or
-    ``pairs.gravity_gradients`` by ``kind``), particle by particle in pair order."""
+    """``grad += scatter(g)`` for the pairs' gradients g (``pairs.spring_gradients``,
+    ``pairs.gravity_gradients`` or ``pairs.vortex_gradients`` by ``kind``), particle by
+    particle in pair order."""
     def on(b: Blocks) -> tuple:  # type: ignore[type-arg]
         return (kind, x, v, i, j, p1, p2, p3, bool(damped), b.starts, b.offsets, b.pairs,
                 b.gi, b.gj, b.si, b.sj, grad)
