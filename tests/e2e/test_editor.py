@@ -289,6 +289,8 @@ def test_workspace_files_saved_autosaved_listed_opened(page: Any, server_workspa
     page.click("#code-save")
     wait_status(page, "Saved forces.py")
     assert (server_workspace / "forces.py").read_text(encoding="utf-8") == RIGHT
+    # the status comes first, the refreshed list a moment later
+    page.wait_for_function("[...document.querySelectorAll('#code-picker option')].some(o => o.value === 'forces.py')")
     options = picker.locator("option").all_inner_texts()
     assert "forces.py" in options and "lib.py" in options
     assert picker.input_value() == "forces.py"
