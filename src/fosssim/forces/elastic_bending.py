@@ -21,7 +21,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fosssim import kernels
 from fosssim.forces.base import FloatArray, Instances, Param, outer, symmetric
 from fosssim.forces.triple import TripleForce
 from fosssim.scene import Problem, Scene
@@ -110,13 +109,8 @@ class ElasticBodyBendingForce(TripleForce):
         cross, dot = elastic.hinge_turns(x, self.i1, self.i2, self.i3)
         return np.subtract(np.arctan2(cross, dot, out=cross), self.theta0, out=cross)
 
-    def _compiled(self) -> ModuleType | None:
-        """The compiled kernels (``kernels.elastic_numba``), for this class itself only: they
-        hard-code its formulas, which a subclass may change."""
-        return kernels.compiled_elastic() if type(self) is ElasticBodyBendingForce else None
-
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
-        elastic = self._compiled()
+        elastic = self.compiled_kernels(ElasticBodyBendingForce)
         if elastic is not None and grad.flags.c_contiguous:
             x = np.ascontiguousarray(x, np.float64)
             elastic.bending_gradient_add(x, self.i1, self.i2, self.i3, self.c,
@@ -131,7 +125,7 @@ class ElasticBodyBendingForce(TripleForce):
         return (self.c * (theta - self.theta0))[:, None] * dtheta
 
     def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
-        elastic = self._compiled()
+        elastic = self.compiled_kernels(ElasticBodyBendingForce)
         if elastic is not None:
             x = np.ascontiguousarray(x, np.float64)
             H.add_scaled(*self.pattern, elastic.bending_hessians(

@@ -22,12 +22,10 @@ exact, since eps is quadratic in x.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fosssim import kernels
 from fosssim.forces.base import FloatArray, Instances, IntArray, Param, symmetric
 from fosssim.forces.triple import TripleForce
 from fosssim.scene import Problem, Scene
@@ -151,13 +149,8 @@ class ElasticBodyCSTForce(TripleForce):
                       + 2.0 * (1.0 - nu) * exy * exy)
         return float(np.sum(W))
 
-    def _compiled(self) -> ModuleType | None:
-        """The compiled kernels (``kernels.elastic_numba``), for this class itself only: they
-        hard-code its formulas, which a subclass may change."""
-        return kernels.compiled_elastic() if type(self) is ElasticBodyCSTForce else None
-
     def add_gradient(self, x: FloatArray, v: FloatArray, grad: FloatArray) -> None:
-        elastic = self._compiled()
+        elastic = self.compiled_kernels(ElasticBodyCSTForce)
         if elastic is not None and grad.flags.c_contiguous:
             elastic.cst_gradient_add(np.ascontiguousarray(x, np.float64), self.i1, self.i2,
                                      self.i3, self.G, self.beta, self.k, self.nu, self.blocks,
@@ -176,7 +169,7 @@ class ElasticBodyCSTForce(TripleForce):
         return ((2.0 * self.k)[:, None, None] * FPb).transpose(0, 2, 1)
 
     def add_hess_x(self, x: FloatArray, v: FloatArray, H: Triplets) -> None:
-        elastic = self._compiled()
+        elastic = self.compiled_kernels(ElasticBodyCSTForce)
         if elastic is not None:
             H.add_scaled(*self.pattern, elastic.cst_hessians(
                 np.ascontiguousarray(x, np.float64), self.i1, self.i2, self.i3, self.G,

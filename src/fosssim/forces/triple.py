@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from functools import cached_property
+from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -51,6 +52,12 @@ class TripleForce(Force):
     @classmethod
     def check_instance(cls, params: Mapping[str, Any], index: int, scene: Scene) -> list[Problem]:
         return cls.distinct_particles(params, index, TRIPLE)
+
+    def compiled_kernels(self, builtin: type[TripleForce]) -> ModuleType | None:
+        """The compiled elastic kernels (``kernels.elastic_numba``) for an instance of the
+        built-in class ``builtin`` itself, else None: they hard-code that class's formulas,
+        which a subclass may change."""
+        return kernels.compiled_elastic() if type(self) is builtin else None
 
     @cached_property
     def blocks(self) -> TupleBlocks:

@@ -16,7 +16,10 @@ were looked up through ``pairs`` and compared with the block's bounds.
 
 from __future__ import annotations
 
+import operator
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import reduce
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,8 +27,7 @@ from numpy.typing import NDArray
 from fosssim.kernels.tuning import ThreadTuner
 
 __all__ = ["Blocks", "TupleBlocks", "split", "split_tuples", "one_block", "one_tuple_block",
-           "listed",
-           "PARALLEL_THRESHOLD"]
+           "listed", "PARALLEL_THRESHOLD"]
 
 IntArray = NDArray[np.int64]
 
@@ -90,19 +92,34 @@ def listed(i: IntArray, j: IntArray, starts: IntArray, lists: list[IntArray]) ->
                   ThreadTuner(len(lists)))
 
 
+def _membership(ends: Sequence[IntArray], n: int, parts: int,
+                work: int) -> tuple[IntArray, IntArray, list[IntArray]] | None:
+    """For instances with ends ``ends`` (one (K,) array per end) over n particles: the
+    boundaries of ``parts`` blocks of equal particle counts (parts+1,), each particle's block
+    (n,), and each block's instances (those with an end in it, ascending); None where one
+    block pays better: ``work`` (the instances' ends and the particles) under
+    PARALLEL_THRESHOLD, or blocks that together visit more than MAX_OVERLAP times the
+    instances."""
+    if parts <= 1 or n < 2 * parts or work < PARALLEL_THRESHOLD:
+        return None
+    starts = np.linspace(0, n, parts + 1).round().astype(np.int64)
+    owner = np.repeat(np.arange(parts, dtype=np.int64), np.diff(starts))
+    blocks_of = [owner[e] for e in ends]  # an instance belongs to the blocks of its ends
+    lists = [np.flatnonzero(reduce(operator.or_, (b == t for b in blocks_of)))
+             for t in range(parts)]
+    if sum(len(a) for a in lists) > MAX_OVERLAP * int(ends[0].size):
+        return None
+    return starts, owner, lists
+
+
 def split(i: IntArray, j: IntArray, n: int, parts: int) -> Blocks:
     """Blocks for pairs (i, j) (K,) over n particles: ``parts`` blocks of equal particle
     counts where that pays (see MAX_OVERLAP, PARALLEL_THRESHOLD), else one block."""
     k = int(i.size)
-    if parts <= 1 or n < 2 * parts or k + n < PARALLEL_THRESHOLD:
+    found = _membership((i, j), n, parts, k + n)
+    if found is None:
         return one_block(n, k)
-    starts = np.linspace(0, n, parts + 1).round().astype(np.int64)
-    # block of each particle; a pair belongs to the blocks of its two ends
-    owner = np.repeat(np.arange(parts, dtype=np.int64), np.diff(starts))
-    bi, bj = owner[i], owner[j]
-    lists = [np.flatnonzero((bi == t) | (bj == t)) for t in range(parts)]
-    if sum(len(a) for a in lists) > MAX_OVERLAP * k:
-        return one_block(n, k)
+    starts, _, lists = found
     return listed(i, j, starts, lists)
 
 
@@ -136,16 +153,12 @@ def split_tuples(ends: IntArray, n: int, parts: int) -> TupleBlocks:
     """Blocks for instances ``ends`` (K, d) over n particles, as :func:`split` makes them for
     pairs (one block below the threshold, or where the blocks would overlap too much)."""
     k, d = ends.shape
-    one = one_tuple_block(n, k, d)
-    if parts <= 1 or n < 2 * parts or d * k + n < PARALLEL_THRESHOLD:
-        return one
-    starts = np.linspace(0, n, parts + 1).round().astype(np.int64)
-    owner = np.repeat(np.arange(parts, dtype=np.int64), np.diff(starts))[ends]  # (K, d)
-    lists = [np.flatnonzero((owner == t).any(axis=1)) for t in range(parts)]
-    if sum(len(a) for a in lists) > MAX_OVERLAP * k:
-        return one
+    found = _membership(tuple(ends.T), n, parts, d * k + n)
+    if found is None:
+        return one_tuple_block(n, k, d)
+    starts, owner, lists = found
     index = np.int32 if max(n, k) < 2**31 - 1 else np.int64
-    owned = [np.where(owner[a] == t, ends[a] - starts[t], -1) for t, a in enumerate(lists)]
+    owned = [np.where(owner[ends[a]] == t, ends[a] - starts[t], -1) for t, a in enumerate(lists)]
     offsets = np.concatenate([[0], np.cumsum([len(a) for a in lists])]).astype(np.int64)
     return TupleBlocks(starts, offsets, np.concatenate(lists).astype(index),
                        np.concatenate(owned).astype(index), ThreadTuner(parts))
