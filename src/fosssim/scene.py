@@ -15,8 +15,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 if TYPE_CHECKING:
@@ -318,7 +319,7 @@ def check(scene: Scene, catalogue: Catalogue | None = None) -> list[Problem]:
         bad("maxsimfreq", None, "max", f"must be a positive number, got {scene.maxsimfreq!r}")
 
     n = len(scene.particles)
-    for k, p in enumerate(scene.particles):
+    for k, p in enumerate(scene.particles if not _particles_fine(scene.particles) else ()):
         for a in ("px", "py", "vx", "vy"):
             if not math.isfinite(getattr(p, a)):
                 bad("particle", k, a, f"must be a finite number, got {getattr(p, a)!r}")
@@ -334,7 +335,7 @@ def check(scene: Scene, catalogue: Catalogue | None = None) -> list[Problem]:
             return False
         return True
 
-    for k, e in enumerate(scene.edges):
+    for k, e in enumerate(scene.edges if not _edges_fine(scene.edges, n) else ()):
         ok = index_ok("edge", k, "i", e.i, n, "particle")
         ok = index_ok("edge", k, "j", e.j, n, "particle") and ok
         if ok and e.i == e.j:
@@ -351,15 +352,16 @@ def check(scene: Scene, catalogue: Catalogue | None = None) -> list[Problem]:
 
     counts = {"particle": n, "edge": len(scene.edges), "halfplane": len(scene.halfplanes)}
     per_type: dict[str, int] = {}
-    for f in scene.forces:
-        k = per_type.get(f.type, 0)
-        per_type[f.type] = k + 1
-        cls = known.force_class(f.type)
+    for kind, run in _runs(scene.forces):  # a run of forces of one type: checked together
+        k = per_type.get(kind, 0)
+        per_type[kind] = k + len(run)
+        cls = known.force_class(kind)
         if cls is None:
-            bad(f.type, k, None, "unknown force; expected one of "
-                + ", ".join(known.force_names()))
+            for m in range(len(run)):
+                bad(kind, k + m, None, "unknown force; expected one of "
+                    + ", ".join(known.force_names()))
             continue
-        out.extend(cls.check_params(f.params, k, counts, scene))
+        out.extend(cls.check_all([f.model_extra or {} for f in run], k, counts, scene))
 
     c = scene.collision
     if c is not None:
@@ -384,6 +386,51 @@ def check(scene: Scene, catalogue: Catalogue | None = None) -> list[Problem]:
                             ("particlepath", scene.particlepaths, "particle")):
         for k, item in enumerate(items):
             index_ok(kind, k, "i", item.i, counts[of], of)
+    return out
+
+
+# Screens of a scene's particles and edges, a column at a time (a large cloth has 100,000
+# particles, checked on every load): True where the loops of `check` would find nothing.
+# Their fields are float and int already (pydantic).
+def _column(items: list[Any], name: str, dtype: type = float) -> np.ndarray:
+    return np.fromiter((getattr(x, name) for x in items), dtype=dtype, count=len(items))
+
+
+def _particles_fine(particles: list[Particle]) -> bool:
+    try:
+        return _particle_columns_fine(particles)
+    except (OverflowError, TypeError, ValueError):  # not plain numbers: the loop says what
+        return False
+
+
+def _particle_columns_fine(particles: list[Particle]) -> bool:
+    if not all(np.isfinite(_column(particles, a)).all() for a in ("px", "py", "vx", "vy")):
+        return False
+    m, radius = _column(particles, "m"), _column(particles, "radius")
+    with np.errstate(invalid="ignore"):  # a NaN compares False: the loop words it
+        return bool((m > 0).all() and np.isfinite(m).all()
+                    and (radius >= 0).all() and np.isfinite(radius).all())
+
+
+def _edges_fine(edges: list[Edge], n: int) -> bool:
+    try:
+        i, j = _column(edges, "i", np.int64), _column(edges, "j", np.int64)
+        radius = _column(edges, "radius")
+    except (OverflowError, TypeError, ValueError):  # past int64, or not numbers
+        return False
+    with np.errstate(invalid="ignore"):
+        return bool(((i >= 0) & (i < n) & (j >= 0) & (j < n) & (i != j)).all()
+                    and (radius >= 0).all() and np.isfinite(radius).all())
+
+
+def _runs(forces: list[ForceSpec]) -> list[tuple[str, list[ForceSpec]]]:
+    """The forces in file order, cut where the type changes: (type, its forces)."""
+    out: list[tuple[str, list[ForceSpec]]] = []
+    for f in forces:
+        if out and out[-1][0] == f.type:
+            out[-1][1].append(f)
+        else:
+            out.append((f.type, [f]))
     return out
 
 

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fosssim import catalogue as cat
+from fosssim import gcpause
 from fosssim.catalogue import Catalogue
 from fosssim.forces.base import Force
 from fosssim.scene import Scene, validate
@@ -33,6 +34,7 @@ class System:
     ``fosssim.catalogue.default()``); it is kept, for the integrator's lookup.
     """
 
+    @gcpause.paused()  # a large scene's forces: many small objects
     def __init__(self, scene: Scene, catalogue: Catalogue | None = None, *,
                  checked: bool = False):
         self.catalogue: Catalogue = catalogue if catalogue is not None else cat.default()

@@ -344,7 +344,8 @@ class App {
       this.loadTimer = null;
       const scene = this.editor.validScene();
       if (!scene) return;
-      this.pendingLoad = this.connection.send({ type: "load", scene }, (sent, total) => this.uploadProgress(sent, total, scene.particles.length));
+      const particles = scene.particles.length; // now: the progress is reported after edits may follow
+      this.pendingLoad = this.connection.send({ type: "load", scene }, (sent, total) => this.uploadProgress(sent, total, particles));
     };
     if (now) go();
     else this.loadTimer = setTimeout(go, LOAD_DEBOUNCE_MS);

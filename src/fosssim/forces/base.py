@@ -98,6 +98,73 @@ def _rule_ok(rule: Rule, value: float) -> bool:
     return True
 
 
+# Exact types a parameter's value may have without a closer look (bool for "bool" only:
+# elsewhere check_params reads True as 1, which the one-by-one check words).
+_PLAIN_TYPES = frozenset({int, float})
+_PLAIN_BOOL_TYPES = frozenset({int, float, bool})
+# Whole numbers up to this size are exact in float64.
+_EXACT_INTS = 2.0 ** 53
+
+
+def _float(value: int | float) -> float:
+    """``float(value)``, infinite for an int past float64's range."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
+
+
+def _screened(cls: type[Force], instances: Sequence[Mapping[str, Any]],
+              counts: Mapping[str, int]) -> bool:
+    """Whether no instance can have a problem that ``Force.check_params`` reports (False:
+    maybe one has; never True where one has). A column at a time, in numpy."""
+    known = frozenset(p.name for p in cls.params)
+    required = frozenset(p.name for p in cls.params if p.required)
+    if not all(known >= d.keys() >= required for d in instances):
+        return False  # an unknown or a missing attribute
+    for p in cls.params:
+        column = [d[p.name] for d in instances if p.name in d]
+        if not column:
+            continue
+        plain = _PLAIN_BOOL_TYPES if p.kind == "bool" else _PLAIN_TYPES
+        if not set(map(type, column)) <= plain:
+            return False  # a bool, a string, a numpy number...: checked one by one
+        try:
+            a = np.array(column, dtype=np.float64)
+        except OverflowError:  # an int past float64
+            return False
+        if not np.isfinite(a).all():
+            return False
+        if p.kind in ("particle", "edge", "int") and not (
+                (np.abs(a) < _EXACT_INTS).all() and (a == np.floor(a)).all()):
+            return False
+        if p.kind in ("particle", "edge"):
+            if not ((a >= 0).all() and (a < counts[p.kind]).all()):
+                return False
+        elif not _column_rule_ok(p.rule, a):
+            return False
+    return True
+
+
+def _column_rule_ok(rule: Rule, a: FloatArray) -> bool:
+    """:func:`_rule_ok` of every value of ``a``."""
+    if rule == "positive":
+        return bool((a > 0).all())
+    if rule == "nonnegative":
+        return bool((a >= 0).all())
+    if rule == "below_one":
+        return bool((a < 1).all())
+    return True
+
+
+def _own_check_params(cls: type[Force]) -> bool:
+    return getattr(cls.check_params, "__func__", None) is not Force.check_params.__func__
+
+
+def _own_check_instance(cls: type[Force]) -> bool:
+    return getattr(cls.check_instance, "__func__", None) is not Force.check_instance.__func__
+
+
 class Force:
     """Base class: all instances of one force type, as arrays.
 
@@ -187,7 +254,7 @@ class Force:
                 out.append(Problem(kind, index, p.name, f"expected a number, got {value!r}"))
                 continue
             if p.kind in ("particle", "edge", "int"):
-                if float(value) != int(value):
+                if isinstance(value, float) and not (math.isfinite(value) and value == int(value)):
                     out.append(Problem(kind, index, p.name, f"expected a whole number, got {value!r}"))
                     continue
             if p.kind in ("particle", "edge"):
@@ -198,13 +265,30 @@ class Force:
                                        f"names {p.kind} {int(value)}, but the scene has {count} "
                                        f"{p.kind}s{rng}"))
                 continue
-            if not math.isfinite(float(value)):
+            if not math.isfinite(_float(value)):
                 out.append(Problem(kind, index, p.name, f"must be a finite number, got {value!r}"))
             elif not _rule_ok(p.rule, float(value)):
                 out.append(Problem(kind, index, p.name, f"{_RULE_TEXT[p.rule]}, got {value!r}"))
         if not out:
             out.extend(cls.check_instance(params, index, scene))
         return out
+
+    @classmethod
+    def check_all(cls, instances: Sequence[Mapping[str, Any]], first: int,
+                  counts: Mapping[str, int], scene: Scene) -> list[Problem]:
+        """:meth:`check_params` of each of ``instances`` (numbered from ``first``), the
+        problems in order. A scene's forces are checked on every load (a 100,000-particle
+        cloth has 200,000 springs): the parameters are screened a column at a time, and
+        only where the screen finds a possible problem are the instances checked one by
+        one, which words the problems. A class that words its own checks
+        (``check_params`` overridden) is checked one by one."""
+        if _own_check_params(cls) or not _screened(cls, instances, counts):
+            return [p for k, params in enumerate(instances)
+                    for p in cls.check_params(params, first + k, counts, scene)]
+        if _own_check_instance(cls):
+            return [p for k, params in enumerate(instances)
+                    for p in cls.check_instance(params, first + k, scene)]
+        return []
 
     @classmethod
     def check_instance(cls, params: Mapping[str, Any], index: int, scene: Scene) -> list[Problem]:

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 from pydantic import ValidationError
 
 from fosssim import catalogue as cat
+from fosssim import gcpause
 from fosssim.catalogue import Catalogue
 from fosssim.scene import ForceSpec, Problem, Scene, SceneError, check
 
@@ -56,6 +57,7 @@ def _problem_from_pydantic(err: dict[str, Any], file: str | None) -> Problem:
     return Problem(kind, index, attr, msg, file=file)
 
 
+@gcpause.paused()  # half a million small objects for a large scene
 def scene_from_dict(data: Any, file: str | None = None,
                     catalogue: Catalogue | None = None) -> Scene | FluidScene | RigidScene:
     """Validate a JSON-decoded scene; raise :class:`SceneError` with every problem.
@@ -89,7 +91,10 @@ def _with_defaults(f: ForceSpec, scene: Scene, known: Catalogue) -> ForceSpec:
     cls = known.force_class(f.type)
     if cls is None:
         return f  # reported by check()
-    return ForceSpec(type=f.type, **cls.fill_defaults(f.params, scene))
+    given = f.model_extra or {}
+    if all(p.name in given or p.default is None for p in cls.params):
+        return f  # nothing to fill (a large scene's forces, written out whole: no copies)
+    return ForceSpec(type=f.type, **cls.fill_defaults(given, scene))
 
 
 def parse_scene_json(text: str, file: str | None = None,

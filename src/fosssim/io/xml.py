@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from fosssim import catalogue as cat
+from fosssim import gcpause
 from fosssim.catalogue import Catalogue
 from fosssim.scene import (Collision, Color, Edge, ForceSpec, Halfplane,
                            IndexedColor, Integrator, Particle, ParticlePath, Problem, Scene,
@@ -316,6 +317,7 @@ _SINGLETONS = ("duration", "integrator", "maxsimfreq", "description", "viewport"
                "backgroundcolor", "collision", "collisiondetection", "simtype")
 
 
+@gcpause.paused()  # half a million small objects for a large scene
 def parse_scene(text: str, file: str = "<string>", warn: Warn | None = None,
                 catalogue: Catalogue | None = None) -> Scene | FluidScene | RigidScene:
     """Parse scene XML text; raise :class:`SceneError` naming every problem found.

@@ -297,9 +297,13 @@ export class SceneEditor {
     ];
   }
 
-  /** A copy of the scene to simulate, or null while any field is bad. */
-  validScene(): Scene | null {
-    return this.valid ? structuredClone(this.scene) : null;
+  /**
+   * The scene to simulate, or null while any field is bad: the editor's own, not a copy
+   * (a 100,000-particle cloth's copy took a second), to be read at once (sent, saved) and
+   * not changed or kept: the next edit changes it.
+   */
+  validScene(): Readonly<Scene> | null {
+    return this.valid ? this.scene : null;
   }
 
   /**
