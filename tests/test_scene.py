@@ -177,3 +177,28 @@ def test_complete_forces_are_kept_and_missing_defaults_filled() -> None:
         "edges": [{"i": 0, "j": 1}]}, catalogue=known)
     assert scene.forces[0].params == {"i": 1, "e": 0, "count": 2, "on": 1, "alpha": 0.1, "k": 1.0}
     assert scene.forces[1].params == {"i": 0, "count": 2, "k": 1.0, "e": 0, "on": 0, "alpha": 0.5}
+
+
+def test_ints_past_float64_s_exact_ones_are_not_whole_numbers_of_an_int_parameter() -> None:
+    known = catalogue()
+    for value in (2**60 + 1, 10**300, -(10**400)):
+        with pytest.raises(SceneError, match="'count': expected a whole number"):
+            scene_from_dict({"particles": [{"px": 0.0, "py": 0.0}], "edges": [],
+                             "forces": [{"type": "knobs", "i": 0, "count": value, "k": 1.0}]},
+                            catalogue=known)
+
+
+def test_a_class_s_checks_get_a_copy_of_the_parameters() -> None:
+    class Greedy(Pairs):
+        xml_name = "greedy"
+
+        @classmethod
+        def check_instance(cls, params: Any, index: int, scene: Scene) -> list[Any]:
+            params["i"] = 99  # a check that changes what it was given changes nothing
+            return []
+
+    known = catalogue()
+    known.add_force(Greedy)
+    scene = scene_from_dict({"particles": [{"px": 0.0, "py": 0.0}, {"px": 1.0, "py": 0.0}],
+                             "forces": [{"type": "greedy", "i": 0, "j": 1}]}, catalogue=known)
+    assert scene.forces[0].params == {"i": 0, "j": 1}

@@ -30,15 +30,19 @@ _was_enabled = False
 def paused() -> Iterator[None]:
     """The collector off within (a context manager, or a decorator of a function)."""
     global _depth, _was_enabled
-    with _lock:
-        if _depth == 0:
-            _was_enabled = gc.isenabled()
-            gc.disable()
-        _depth += 1
-    try:
+    entered = False
+    try:  # (counted within, so that an exception from a signal handler, a sandboxed run's
+        # time limit, raised while the caller's work runs still ends the pause)
+        with _lock:
+            if _depth == 0:
+                _was_enabled = gc.isenabled()
+                gc.disable()
+            _depth += 1
+            entered = True
         yield
     finally:
-        with _lock:
-            _depth -= 1
-            if _depth == 0 and _was_enabled:
-                gc.enable()
+        if entered:
+            with _lock:
+                _depth -= 1
+                if _depth == 0 and _was_enabled:
+                    gc.enable()

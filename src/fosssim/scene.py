@@ -413,6 +413,8 @@ def _particle_columns_fine(particles: list[Particle]) -> bool:
 
 
 def _edges_fine(edges: list[Edge], n: int) -> bool:
+    if not {type(e.i) for e in edges} | {type(e.j) for e in edges} <= {int}:
+        return False  # (assigned after validation: a float would be truncated below)
     try:
         i, j = _column(edges, "i", np.int64), _column(edges, "j", np.int64)
         radius = _column(edges, "radius")

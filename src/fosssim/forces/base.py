@@ -157,12 +157,22 @@ def _column_rule_ok(rule: Rule, a: FloatArray) -> bool:
     return True
 
 
+def _own(cls: type[Force], name: str) -> bool:
+    """Whether ``cls`` has its own classmethod ``name``, not Force's."""
+    return getattr(getattr(cls, name), "__func__", None) is not getattr(Force, name).__func__
+
+
 def _own_check_params(cls: type[Force]) -> bool:
-    return getattr(cls.check_params, "__func__", None) is not Force.check_params.__func__
+    return _own(cls, "check_params")
 
 
 def _own_check_instance(cls: type[Force]) -> bool:
-    return getattr(cls.check_instance, "__func__", None) is not Force.check_instance.__func__
+    return _own(cls, "check_instance")
+
+
+def own_fill_defaults(cls: type[Force]) -> bool:
+    """Whether ``cls`` fills its defaults its own way (the JSON reader then always asks it)."""
+    return _own(cls, "fill_defaults")
 
 
 class Force:
@@ -254,7 +264,8 @@ class Force:
                 out.append(Problem(kind, index, p.name, f"expected a number, got {value!r}"))
                 continue
             if p.kind in ("particle", "edge", "int"):
-                if isinstance(value, float) and not (math.isfinite(value) and value == int(value)):
+                if (not (math.isfinite(value) and value == int(value)) if isinstance(value, float)
+                        else _float(value) != value):  # an int past float64's exact ones too
                     out.append(Problem(kind, index, p.name, f"expected a whole number, got {value!r}"))
                     continue
             if p.kind in ("particle", "edge"):
@@ -282,12 +293,13 @@ class Force:
         only where the screen finds a possible problem are the instances checked one by
         one, which words the problems. A class that words its own checks
         (``check_params`` overridden) is checked one by one."""
+        # (each instance's own copy of its parameters, as a class's hooks always had)
         if _own_check_params(cls) or not _screened(cls, instances, counts):
             return [p for k, params in enumerate(instances)
-                    for p in cls.check_params(params, first + k, counts, scene)]
+                    for p in cls.check_params(dict(params), first + k, counts, scene)]
         if _own_check_instance(cls):
             return [p for k, params in enumerate(instances)
-                    for p in cls.check_instance(params, first + k, scene)]
+                    for p in cls.check_instance(dict(params), first + k, scene)]
         return []
 
     @classmethod
