@@ -154,3 +154,61 @@ def test_unknown_elements_warn_and_are_ignored() -> None:
 def test_missing_file_is_a_scene_error(tmp_path: Path) -> None:
     with pytest.raises(SceneError, match="cannot read"):
         read_scene(tmp_path / "nope.xml")
+
+
+def test_plain_tags_read_as_the_careful_reader_reads_them(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The one-line fast way (`_PLAIN_TAG`) gives the careful reader's elements, lines and
+    all, on tags of every spelling: spaces, tabs and newlines, quotes, repeated attributes,
+    '=' and '>' in values, rigid bodies' repeated p, unclosed tags."""
+    import random
+
+    import fosssim.io.xml as X
+
+    rng = random.Random(4167)
+    names = ["particle", "edge", "rigidbody", "springforce", "x.y-z:w"]
+    values = ["1", "-2.5e3", "a=b", "x>y", "", "two words", "q'uote", 'q"uote', "line\nbreak"]
+    gaps = [" ", "  ", "\t", "\n", " \n  "]
+
+    def tag() -> str:
+        name = rng.choice(names)
+        out = "<" + name
+        for _ in range(rng.randint(0, 4)):
+            value = rng.choice(values)
+            quote = "'" if '"' in value or ("'" not in value and rng.random() < 0.3) else '"'
+            gap = rng.choice(gaps) if rng.random() < 0.95 else ""
+            out += gap + rng.choice(["m", "px", "p", "i", "j"]) + rng.choice(["", " ", "\t"]) + "="
+            out += rng.choice(["", " "]) + quote + value + quote
+        end = rng.choice(["/>", " />", "\n/>", ">", "\t>"])
+        closing = f"</{name}>" if end.endswith(">") and not end.endswith("/>") else ""
+        return out + end + (closing if rng.random() < 0.97 else "")
+
+    def tokens(text: str) -> object:
+        try:
+            return X._Tokens(text, "f.xml").elements()
+        except SceneError as exc:
+            return str(exc)
+
+    plain_used = 0
+    real_plain = X._PLAIN_TAG
+
+    class Counting:
+        @staticmethod
+        def match(text: str, pos: int) -> object:
+            nonlocal plain_used
+            m = real_plain.match(text, pos)
+            plain_used += m is not None
+            return m
+
+    never = type("Never", (), {"match": staticmethod(lambda *a: None)})
+    outcomes = set()
+    for _ in range(500):
+        body = "".join(tag() + rng.choice(["\n", "", "  "]) for _ in range(rng.randint(1, 6)))
+        text = "<scene>\n" + body + "\n</scene>\n"
+        with monkeypatch.context() as m:
+            m.setattr(X, "_PLAIN_TAG", Counting)
+            fast = tokens(text)
+        with monkeypatch.context() as m:
+            m.setattr(X, "_PLAIN_TAG", never)
+            assert fast == tokens(text), text
+        outcomes.add(type(fast))
+    assert outcomes == {tuple, str} and plain_used > 500  # both read, and the fast way taken

@@ -57,6 +57,15 @@ class Element:
 _NAME = re.compile(r"[A-Za-z_][\w.\-:]*")
 _ATTR = re.compile(r"([A-Za-z_][\w.\-:]*)\s*=\s*(?:\"([^\"]*)\"|'([^']*)')", re.S)
 _SPACE = re.compile(r"\s*")
+# A start tag written plainly on one line (what scene files are made of): <name a="v" b='w'>
+# or .../>, no newline or '>' in a value. `_start_tag` reads such a tag with two regular
+# expressions, its attributes all on the tag's line; anything else (and a repeated
+# attribute) takes the careful way, which says what is wrong and where. What the plain form
+# matches, the careful way reads the same.
+_PLAIN_TAG = re.compile(
+    r"<([A-Za-z_][\w.\-:]*)((?:[ \t]+[A-Za-z_][\w.\-:]*[ \t]*=[ \t]*"
+    r"(?:\"[^\"\n>]*\"|'[^'\n>]*'))*)[ \t]*(/?)>")
+_PLAIN_ATTR = re.compile(r"([A-Za-z_][\w.\-:]*)[ \t]*=[ \t]*(?:\"([^\"]*)\"|'([^']*)')")
 
 
 class _Tokens:
@@ -65,11 +74,16 @@ class _Tokens:
     def __init__(self, text: str, file: str):
         self.text = text
         self.file = file
-        self._line_starts = [0] + [m.end() for m in re.finditer("\n", text)]
+        # Lines are counted as the reading goes forward: (a position, newlines before it).
+        self._at, self._newlines = 0, 0
 
     def line(self, pos: int) -> int:
-        import bisect
-        return bisect.bisect_right(self._line_starts, pos)
+        """The line (from 1) of position ``pos``."""
+        if pos < self._at:  # behind the reading (a problem found late): counted afresh
+            return 1 + self.text.count("\n", 0, pos)
+        self._newlines += self.text.count("\n", self._at, pos)
+        self._at = pos
+        return 1 + self._newlines
 
     def fail(self, pos: int, msg: str) -> SceneError:
         return SceneError(Problem("scene", None, None, f"malformed XML: {msg}",
@@ -132,6 +146,19 @@ class _Tokens:
         return root, children
 
     def _start_tag(self, lt: int) -> tuple[Element, int, bool]:
+        plain = _PLAIN_TAG.match(self.text, lt)
+        if plain is not None:
+            line = self.line(lt)
+            attrs = {a.group(1): a.group(2) if a.group(2) is not None else a.group(3)
+                     for a in _PLAIN_ATTR.finditer(plain.group(2))}
+            if len(attrs) == plain.group(2).count("="):  # (values hold no '='? else: careful)
+                closed = plain.group(3) == "/"
+                elem = Element(plain.group(1), line, attrs, dict.fromkeys(attrs, line),
+                               start=lt, end=plain.end(), closed=closed)
+                return elem, plain.end(), closed
+        return self._careful_start_tag(lt)
+
+    def _careful_start_tag(self, lt: int) -> tuple[Element, int, bool]:
         text = self.text
         m = _NAME.match(text, lt + 1)
         if m is None:
@@ -289,6 +316,10 @@ _MAX_NUMBER_TEXT = 400
 
 def read_number(raw: str) -> tuple[float, str]:
     """(value, "") for a finite decimal number, else (NaN, the reason it is refused)."""
+    if len(raw) <= 40 and _DECIMAL.fullmatch(raw) is not None:  # the usual: short and plain
+        value = float(raw)
+        if math.isfinite(value):
+            return value, ""
     text = raw.strip()
     shown = raw if len(raw) <= 40 else raw[:40] + "..."
     if len(text) > _MAX_NUMBER_TEXT:
