@@ -149,8 +149,9 @@ class _Tokens:
         plain = _PLAIN_TAG.match(self.text, lt)
         if plain is not None:
             line = self.line(lt)
-            attrs = {a.group(1): a.group(2) if a.group(2) is not None else a.group(3)
-                     for a in _PLAIN_ATTR.finditer(plain.group(2))}
+            # (name, "-quoted value, '-quoted value): the one not matched is "", as is an
+            # empty value of either, so "d or s" is the value
+            attrs = {n: d or s for n, d, s in _PLAIN_ATTR.findall(plain.group(2))}
             if len(attrs) == plain.group(2).count("="):  # (values hold no '='? else: careful)
                 closed = plain.group(3) == "/"
                 elem = Element(plain.group(1), line, attrs, dict.fromkeys(attrs, line),
