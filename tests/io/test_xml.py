@@ -166,8 +166,9 @@ def test_plain_tags_read_as_the_careful_reader_reads_them(monkeypatch: pytest.Mo
 
     rng = random.Random(4167)
     names = ["particle", "edge", "rigidbody", "springforce", "x.y-z:w"]
-    values = ["1", "-2.5e3", "a=b", "x>y", "", "two words", "q'uote", 'q"uote', "line\nbreak"]
-    gaps = [" ", "  ", "\t", "\n", " \n  "]
+    values = ["1", "-2.5e3", "a=b", "x>y", "", "two words", "q'uote", 'q"uote', "line\nbreak",
+              "cr\rlf", "no\xa0break"]
+    gaps = [" ", "  ", "\t", "\n", " \n  ", "\r\n", "\xa0", "\x0c"]
 
     def tag() -> str:
         name = rng.choice(names)
