@@ -88,7 +88,9 @@ _RULE_TEXT = {
 }
 
 
-def _rule_ok(rule: Rule, value: float) -> bool:
+def _rule_ok(rule: Rule, value: Any) -> Any:
+    """Whether ``value`` meets ``rule``: a bool for a number, a bool array for an array
+    (True for "any")."""
     if rule == "positive":
         return value > 0
     if rule == "nonnegative":
@@ -141,38 +143,15 @@ def _screened(cls: type[Force], instances: Sequence[Mapping[str, Any]],
         if p.kind in ("particle", "edge"):
             if not ((a >= 0).all() and (a < counts[p.kind]).all()):
                 return False
-        elif not _column_rule_ok(p.rule, a):
+        elif not np.all(_rule_ok(p.rule, a)):
             return False
     return True
 
 
-def _column_rule_ok(rule: Rule, a: FloatArray) -> bool:
-    """:func:`_rule_ok` of every value of ``a``."""
-    if rule == "positive":
-        return bool((a > 0).all())
-    if rule == "nonnegative":
-        return bool((a >= 0).all())
-    if rule == "below_one":
-        return bool((a < 1).all())
-    return True
-
-
-def _own(cls: type[Force], name: str) -> bool:
-    """Whether ``cls`` has its own classmethod ``name``, not Force's."""
+def overrides(cls: type[Force], name: str) -> bool:
+    """Whether ``cls`` has its own classmethod ``name`` (``check_params``,
+    ``fill_defaults``...), not Force's: the fast paths then ask it."""
     return getattr(getattr(cls, name), "__func__", None) is not getattr(Force, name).__func__
-
-
-def _own_check_params(cls: type[Force]) -> bool:
-    return _own(cls, "check_params")
-
-
-def _own_check_instance(cls: type[Force]) -> bool:
-    return _own(cls, "check_instance")
-
-
-def own_fill_defaults(cls: type[Force]) -> bool:
-    """Whether ``cls`` fills its defaults its own way (the JSON reader then always asks it)."""
-    return _own(cls, "fill_defaults")
 
 
 class Force:
@@ -294,10 +273,10 @@ class Force:
         one, which words the problems. A class that words its own checks
         (``check_params`` overridden) is checked one by one."""
         # (each instance's own copy of its parameters, as a class's hooks always had)
-        if _own_check_params(cls) or not _screened(cls, instances, counts):
+        if overrides(cls, "check_params") or not _screened(cls, instances, counts):
             return [p for k, params in enumerate(instances)
                     for p in cls.check_params(dict(params), first + k, counts, scene)]
-        if _own_check_instance(cls):
+        if overrides(cls, "check_instance"):
             return [p for k, params in enumerate(instances)
                     for p in cls.check_instance(dict(params), first + k, scene)]
         return []

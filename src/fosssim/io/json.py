@@ -15,7 +15,7 @@ from pydantic import ValidationError
 from fosssim import catalogue as cat
 from fosssim import gcpause
 from fosssim.catalogue import Catalogue
-from fosssim.forces.base import own_fill_defaults
+from fosssim.forces.base import overrides
 from fosssim.scene import ForceSpec, Problem, Scene, SceneError, check
 
 # Imported here, not where used: the sandbox's workers import their modules before they
@@ -93,7 +93,7 @@ def _with_defaults(f: ForceSpec, scene: Scene, known: Catalogue) -> ForceSpec:
     if cls is None:
         return f  # reported by check()
     given = f.model_extra or {}
-    if not own_fill_defaults(cls) and all(p.name in given or p.default is None
+    if not overrides(cls, "fill_defaults") and all(p.name in given or p.default is None
                                           for p in cls.params):
         return f  # nothing to fill (a large scene's forces, written out whole: no copies)
     return ForceSpec(type=f.type, **cls.fill_defaults(given, scene))

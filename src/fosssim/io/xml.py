@@ -317,7 +317,7 @@ _MAX_NUMBER_TEXT = 400
 
 def read_number(raw: str) -> tuple[float, str]:
     """(value, "") for a finite decimal number, else (NaN, the reason it is refused)."""
-    if len(raw) <= 40 and _DECIMAL.fullmatch(raw) is not None:  # the usual: short and plain
+    if len(raw) <= _MAX_NUMBER_TEXT and _DECIMAL.fullmatch(raw) is not None:  # the usual
         value = float(raw)
         if math.isfinite(value):
             return value, ""
